@@ -20,7 +20,7 @@ HEIGHT = 0.80  # m, standing straight
 COM_HEIGHT_Q0 = 0.443  # m, in the posture q0
 SOLE_SIZE = (0.13, 0.075)  # m
 HIP_SPACING = 0.10  # m, between the hip (and sole) centres
-K_P, K_D = 1000.0, 3.0  # the description's [control] gains, N m/rad and N m s/rad
+K_P, K_D = 2000.0, 20.0  # the description's [control] gains, N m/rad and N m s/rad
 
 LEG = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
 ARM = ("shoulder_pitch", "elbow")

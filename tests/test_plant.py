@@ -7,7 +7,7 @@ import pytest
 from conftest import random_configuration
 
 import jacomp as jc
-from jacomp.sim import JointPD, MujocoPlant, simulate
+from jacomp.sim import JointPD, ModelErrors, MujocoPlant, simulate
 
 
 @pytest.fixture(scope="module")
@@ -59,15 +59,15 @@ def test_centre_of_mass_matches(talos, talos_plant, rng):
 
 
 def test_mass_error_in_the_plant_only(scara):
-    plant = MujocoPlant(scara, mass_scale=1.5)
+    plant = MujocoPlant(scara, errors=ModelErrors(mass_scale=1.5))
     np.testing.assert_allclose(plant.model.body_mass[1:], 1.5)
     np.testing.assert_allclose([i.mass for i in scara.model.inertias[1:]], 1.0)
-    partial = MujocoPlant(scara, mass_scale={"pelvis": 2.0})
+    partial = MujocoPlant(scara, errors=ModelErrors(mass_scale={"pelvis": 2.0}))
     np.testing.assert_allclose(sorted(partial.model.body_mass[1:]), [1.0, 1.0, 1.0, 2.0])
     with pytest.raises(jc.FrameNotFound, match="pelvis"):
-        MujocoPlant(scara, mass_scale={"torso": 2.0})
+        MujocoPlant(scara, errors=ModelErrors(mass_scale={"torso": 2.0}))
     with pytest.raises(jc.InvalidParameter):
-        MujocoPlant(scara, mass_scale=-1.0)
+        MujocoPlant(scara, errors=ModelErrors(mass_scale=-1.0))
 
 
 def test_gravity_compensation_holds_the_vertical_chain():

@@ -204,13 +204,13 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 def _cmd_play(args: argparse.Namespace) -> int:
     from .models import load_robot
-    from .sim import JointPD, MujocoPlant
+    from .sim import JointPD, ModelErrors, MujocoPlant
     from .sim.playback import play
     from .trajectory.files import read_trajectory
 
     robot = load_robot(args.robot)
     trajectory = read_trajectory(args.trajectory, robot=robot, limits="warn")
-    plant = MujocoPlant(robot, mass_scale=args.mass_scale)
+    plant = MujocoPlant(robot, errors=ModelErrors(mass_scale=args.mass_scale))
     pd = JointPD(robot, K_P=args.kp, K_D=args.kd)
     result = play(robot, trajectory, pd, plant=plant, on_sample=Progress(f"{robot.name} playback"))
     state = "FELL" if result.fell else ("stayed up" if robot.floating_base else "played")

@@ -23,7 +23,16 @@ from ..errors import JacompError
 from ..inverses import DEFAULT_K, SRInverse
 from ..limiter import LyapunovLimiter
 from ..models import Robot, load_robot
-from ..sim import DEFAULT_K_D, DEFAULT_K_P, DEFAULT_TIMESTEP, JointPD, MujocoPlant, SimulationLog, simulate
+from ..sim import (
+    DEFAULT_K_D,
+    DEFAULT_K_P,
+    DEFAULT_TIMESTEP,
+    JointPD,
+    ModelErrors,
+    MujocoPlant,
+    SimulationLog,
+    simulate,
+)
 from ..tasks import DEFAULT_GAIN_D, DEFAULT_GAIN_P, Constraint, FrameTask
 
 __all__ = [
@@ -142,7 +151,10 @@ def run_experiment(experiment: Experiment, settings: ScaraSettings = ScaraSettin
         compensation="gravity" if _gravity_compensated(settings) else "none",
     )
     plant = MujocoPlant(
-        robot, timestep=settings.timestep, mass_scale=settings.mass_scale, sites=["hip", "foot"]
+        robot,
+        timestep=settings.timestep,
+        errors=ModelErrors(mass_scale=settings.mass_scale),
+        sites=["hip", "foot"],
     )
     raw = simulate(plant, pd, compensator, q_t=robot.q0, duration=settings.duration, frames=["hip", "foot"])
     log = _plane_log(raw, robot, compensator, idx)

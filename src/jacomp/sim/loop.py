@@ -108,6 +108,14 @@ def simulate(
     v_ref = _reference(np.zeros(n) if v_t is None else v_t, n_samples, n, "v_t")
     frames = tuple(frames)
     labels = compensator.labels if compensator is not None else ()
+    servo = plant.actuation == "position"
+    if servo:
+        if pd.compensation != "none":
+            raise InvalidParameter(
+                "gravity compensation (eq. 11) is for actuation='torque'; the position servos of "
+                "this plant take joint set points only"
+            )
+        plant.set_servo_gains(pd.K_P, pd.K_D)
     q_log = np.empty((n_samples, n))
     qd_log = np.empty((n_samples, n))
     v_log = np.empty((n_samples, n))
@@ -142,9 +150,13 @@ def simulate(
             q_d, v_d = q_ref[k], v_ref[k]
         qd_log[k] = q_d
         vd_log[k] = v_d
-        for _ in range(substeps):
-            q_j, v_j = plant.joint_state()
-            plant.step(pd.torque(q_d, v_d, q_j, v_j, q_full=q_a if robot.floating_base else None))
+        if servo:
+            plant.command(q_d, v_d)
+            plant.advance(substeps)
+        else:
+            for _ in range(substeps):
+                q_j, v_j = plant.joint_state()
+                plant.step(pd.torque(q_d, v_d, q_j, v_j, q_full=q_a if robot.floating_base else None))
         if on_sample is not None:
             on_sample(k + 1, n_samples)
         if stop is not None and stop(plant):

@@ -4,18 +4,29 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable, Mapping
-from typing import Literal, NamedTuple
+from typing import Literal, NamedTuple, get_args
 
 import mujoco
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import as_vector, positive
-from ..errors import FrameNotFound, RobotModelError
+from .._validation import as_gain, as_vector, positive
+from ..errors import FrameNotFound, InvalidParameter, RobotModelError
 from ..models.robot import FLOATING_BASE_NQ, Robot
+from .disturbances import ModelErrors, Push
 
-__all__ = ["GroundContact", "MujocoPlant"]
+__all__ = ["Actuation", "GroundContact", "MujocoPlant"]
+
+Actuation = Literal["torque", "position"]
+"""How the joints are driven. ``"torque"``: motors whose torque the host computes at every
+physics step (the explicit PD of Fig. 5, `jacomp.sim.JointPD`, semi-implicit Euler).
+``"position"``: the robot's own joint servos, τ = K_P (q_d - q) + K_D (q̇_d - q̇) inside MuJoCo
+(position actuators, the damping integrated implicitly), the way a humanoid's joint
+controllers run; torques are clipped to the URDF effort limits."""
+
+IMU_SITE = "imu"
+"""Site of the simulated IMU, at the base frame's origin with its axes."""
 
 SOLE_THICKNESS = 0.01
 """Height of the box added as each sole's contact geometry (``contacts="soles"``), m."""
@@ -60,10 +71,12 @@ def _mujoco_spec(urdf_xml: str) -> mujoco.MjSpec:
 class MujocoPlant:
     """A MuJoCo simulation of ``robot`` with a torque actuator (motor) on every joint.
 
-    The plant may differ from the controller's model: ``mass_scale`` multiplies the mass and
-    inertia of every body (a float) or of named links (a mapping), which is the modelling error
-    Jacobi Compensation exists for; the description's drive armature is added to the joints
-    (the controller's model has none). A floating-base robot gets a free joint; ``floor`` adds a
+    The plant may differ from the controller's model by ``errors`` (`jacomp.sim.ModelErrors`:
+    masses, payload, slope, friction, encoder offsets, servo gains, pushes), the modelling
+    errors Jacobi Compensation exists for; the description's drive armature is added to the
+    joints (the controller's model has none). ``actuation`` (see `Actuation`) defaults to the
+    robot's own position servos for a floating base, with the description's ``[control]`` gains,
+    and to host-computed torques for a fixed base. A floating-base robot gets a free joint; ``floor`` adds a
     ground plane with which only the robot's geometry collides. With ``contacts="soles"`` (the
     default for a robot with a sole size and a floor) only a box under each sole frame touches
     the floor: real robots' overlapping collision meshes would otherwise collide at t = 0.
@@ -80,16 +93,39 @@ class MujocoPlant:
         robot: Robot,
         *,
         timestep: float = DEFAULT_TIMESTEP,
-        mass_scale: float | Mapping[str, float] = 1.0,
+        errors: ModelErrors | None = None,
         floor: bool | None = None,
         contacts: Literal["model", "soles"] | None = None,
         sites: Iterable[str] = (),
+        actuation: Actuation | None = None,
     ) -> None:
         self.robot = robot
+        errors = ModelErrors() if errors is None else errors
+        if not isinstance(errors, ModelErrors):
+            raise InvalidParameter(f"errors must be a jacomp.sim.ModelErrors, got {errors!r}")
+        actuation = ("position" if robot.floating_base else "torque") if actuation is None else actuation
+        if actuation not in get_args(Actuation):
+            raise InvalidParameter(
+                f"actuation must be one of {', '.join(get_args(Actuation))}, got {actuation!r}"
+            )
+        self.errors, self.actuation = errors, actuation
+        n = robot.n_joints
+        self.encoder_offset = errors.joint_values("encoder_offset", n)
+        self._gain_scale = errors.joint_values("servo_gain_scale", n)
         spec = _mujoco_spec(robot.urdf_xml)
         spec.option.timestep = positive(timestep, "timestep")
         spec.option.gravity = np.array(robot.model.gravity.linear)
-        self._scale_masses(spec, mass_scale)
+        if actuation == "position":  # the servos' damping is integrated implicitly, as in a real drive
+            spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        self._scale_masses(spec, errors.mass_scale)
+        self._offset_coms(spec, errors.com_offset)
+        if errors.payload is not None:
+            payload = errors.payload
+            body = self._body(spec, payload.body)
+            load = body.add_body(name="payload", pos=list(payload.offset))
+            load.mass = payload.mass
+            load.inertia = [1e-6, 1e-6, 1e-6]  # a point mass (MuJoCo needs a positive inertia)
+            load.explicitinertial = True
         root = spec.worldbody.first_body()
         if robot.floating_base:
             root.add_freejoint(name="root_joint")
@@ -103,14 +139,19 @@ class MujocoPlant:
         if self.has_floor:
             self._add_floor(spec)
         armature = robot.control.armature if robot.control else 0.0
-        for joint in robot.joint_names:
+        effort = robot.model.effortLimit[robot.idx_v]
+        for j, joint in enumerate(robot.joint_names):
             if armature:
                 spec.joint(joint).armature = armature
             actuator = spec.add_actuator(name=joint, target=joint)
             actuator.trntype = mujoco.mjtTrn.mjTRN_JOINT
             actuator.set_to_motor()
+            if actuation == "position" and errors.effort_scale is not None and effort[j] > 0:
+                actuator.forcelimited = True
+                actuator.forcerange = [-effort[j] * errors.effort_scale, effort[j] * errors.effort_scale]
         self.site_names = tuple(dict.fromkeys([*robot.frames.values(), *sites]))
         self._add_sites(spec, self.site_names)
+        self._add_sensors(spec)
         try:
             self.model = spec.compile()
         except ValueError as exc:
@@ -118,19 +159,41 @@ class MujocoPlant:
         self.spec = spec
         self.data = mujoco.MjData(self.model)
         self._index_state()
+        self._pushes = tuple((push, self._push_body(push)) for push in errors.pushes)
+        self._ctrl = np.zeros(n)
+        self._K_P, self._K_D = np.zeros(n), np.zeros(n)
+        if actuation == "position":
+            K_P, K_D = robot.control[:2] if robot.control else (None, None)
+            if K_P is not None:
+                self.set_servo_gains(K_P, K_D)
         self.set_state(robot.q0, np.zeros(robot.nv))
 
     # -- construction -------------------------------------------------------------------
+    def _body(self, spec: mujoco.MjSpec, name: str) -> mujoco.MjsBody:
+        """A MuJoCo body by name, or by frame role (``base``, ``torso``) or Pinocchio frame."""
+        bodies = {b.name: b for b in spec.bodies if b.name != "world"}
+        if name in bodies:
+            return bodies[name]
+        frame = self.robot.frames.get(name, name)
+        if self.robot.model.existFrame(frame):
+            return self._body_and_placement(spec, frame)[0]
+        raise FrameNotFound(
+            name, [*self.robot.frames, *bodies], robot=f"the roles and MuJoCo bodies of {self.robot.name}"
+        )
+
+    def _offset_coms(self, spec: mujoco.MjSpec, offsets: Mapping[str, tuple[float, float, float]]) -> None:
+        for name, offset in offsets.items():
+            body = self._body(spec, name)
+            body.ipos = np.asarray(body.ipos) + np.asarray(offset, dtype=float)
+
     def _scale_masses(self, spec: mujoco.MjSpec, mass_scale: float | Mapping[str, float]) -> None:
         bodies = {b.name: b for b in spec.bodies if b.name != "world"}
         scales = (
             dict.fromkeys(bodies, float(mass_scale))
             if isinstance(mass_scale, (int, float))
-            else dict(mass_scale)
+            else {self._body(spec, name).name: scale for name, scale in mass_scale.items()}
         )
         for name, scale in scales.items():
-            if name not in bodies:
-                raise FrameNotFound(name, bodies, robot=f"the MuJoCo bodies of {self.robot.name}")
             positive(scale, f"mass_scale[{name!r}]")
             bodies[name].mass *= scale
             bodies[name].inertia = np.asarray(bodies[name].inertia) * scale
@@ -153,6 +216,7 @@ class MujocoPlant:
                 box.pos = placement.act(np.array([0.0, 0.0, SOLE_THICKNESS / 2]))
                 box.quat = _wxyz(placement.rotation)
                 box.contype, box.conaffinity = 1, 0
+                box.friction = [self.errors.friction, 0.005, 0.0001]  # MuJoCo takes the larger of the pair
         spec.add_texture(
             name="grid",
             type=mujoco.mjtTexture.mjTEXTURE_2D,
@@ -167,6 +231,8 @@ class MujocoPlant:
         floor = spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, material="grid")
         floor.size = [0.0, 0.0, 0.05]
         floor.contype, floor.conaffinity = 0, 1
+        floor.friction = [self.errors.friction, 0.005, 0.0001]
+        floor.quat = _wxyz(self.floor_rotation)
         spec.worldbody.add_light(pos=[0.0, 0.0, 4.0], dir=[0.0, 0.0, -1.0], castshadow=False)
 
     def _body_and_placement(self, spec: mujoco.MjSpec, frame_name: str) -> tuple[mujoco.MjsBody, pin.SE3]:
@@ -185,6 +251,45 @@ class MujocoPlant:
         for name in frames:
             body, placement = self._body_and_placement(spec, name)
             body.add_site(name=name, pos=placement.translation, quat=_wxyz(placement.rotation))
+
+    def _add_sensors(self, spec: mujoco.MjSpec) -> None:
+        """An IMU on the base and a 6-axis force/torque sensor at each sole (floating base only).
+
+        The F/T sites sit at the sole frames, inside the foot bodies: they measure the wrench
+        between the foot and the leg (MuJoCo's force and torque sensors), about the sole centre.
+        """
+        if not self.robot.floating_base:
+            return
+        root = spec.worldbody.first_body()
+        root.add_site(name=IMU_SITE)
+        site = mujoco.mjtObj.mjOBJ_SITE
+        for kind, suffix in (
+            (mujoco.mjtSensor.mjSENS_FRAMEQUAT, "quat"),
+            (mujoco.mjtSensor.mjSENS_GYRO, "gyro"),
+            (mujoco.mjtSensor.mjSENS_ACCELEROMETER, "accelerometer"),
+        ):
+            spec.add_sensor(name=f"{IMU_SITE}_{suffix}", type=kind, objtype=site, objname=IMU_SITE)
+        for role in self._sole_roles:
+            body, placement = self._body_and_placement(spec, self.robot.frames[role])
+            body.add_site(name=f"{role}_ft", pos=placement.translation, quat=_wxyz(placement.rotation))
+            for kind, suffix in (
+                (mujoco.mjtSensor.mjSENS_FORCE, "force"),
+                (mujoco.mjtSensor.mjSENS_TORQUE, "torque"),
+            ):
+                spec.add_sensor(name=f"{role}_{suffix}", type=kind, objtype=site, objname=f"{role}_ft")
+
+    def _push_body(self, push: Push) -> int:
+        name = self._body(self.spec, push.body).name
+        return mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name)
+
+    def sensor(self, name: str) -> NDArray[np.float64]:
+        """The current reading of a MuJoCo sensor by name (a view into ``data.sensordata``)."""
+        sensor_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SENSOR, name)
+        if sensor_id < 0:
+            names = [self.model.sensor(i).name for i in range(self.model.nsensor)]
+            raise FrameNotFound(name, names, robot="the plant's sensors")
+        start, dim = self.model.sensor_adr[sensor_id], self.model.sensor_dim[sensor_id]
+        return self.data.sensordata[start : start + dim]
 
     def _index_state(self) -> None:
         model, robot = self.model, self.robot
@@ -244,13 +349,80 @@ class MujocoPlant:
         return q, v
 
     def joint_state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Joint positions and velocities (n,) each, in ``robot.joint_names`` order."""
-        return self.data.qpos[self._qpos_j], self.data.qvel[self._qvel_j]
+        """What the joint encoders read (n,) each, in ``robot.joint_names`` order: positions
+        (with the plant's ``encoder_offset``) and velocities."""
+        return self.data.qpos[self._qpos_j] + self.encoder_offset, self.data.qvel[self._qvel_j]
+
+    @property
+    def floor_rotation(self) -> NDArray[np.float64]:
+        """Rotation (3, 3) of the floor plane (identity unless the errors give a slope)."""
+        slope = self.errors.slope
+        return np.eye(3) if slope is None else slope.rotation
+
+    def place(self, q: ArrayLike) -> None:
+        """Start at rest in configuration q (nq,) as planned on flat ground, carried onto the
+        floor: on a slope the whole robot is rotated with the floor about the world origin."""
+        q = as_vector(q, self.robot.nq, "q").copy()
+        if self.robot.floating_base and self.errors.slope is not None:
+            base = pin.SE3(self.floor_rotation, np.zeros(3)) * pin.XYZQUATToSE3(q[:FLOATING_BASE_NQ])
+            q[:FLOATING_BASE_NQ] = pin.SE3ToXYZQUAT(base)
+        self.set_state(q, np.zeros(self.robot.nv))
+
+    @property
+    def servo_gains(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The servos' realised K_P, K_D (n,) each (nominal gains times ``servo_gain_scale``)."""
+        return self._K_P.copy(), self._K_D.copy()
+
+    def set_servo_gains(self, K_P: ArrayLike, K_D: ArrayLike) -> None:
+        """Set the joint servos' nominal gains (``actuation="position"``), scalars or (n,)."""
+        if self.actuation != "position":
+            raise InvalidParameter("servo gains are for actuation='position'; this plant takes torques")
+        n = self.robot.n_joints
+        K_P = as_gain(K_P, n, "K_P") * self._gain_scale
+        K_D = as_gain(K_D, n, "K_D") * self._gain_scale
+        model, act = self.model, self._act
+        model.actuator_gaintype[act] = mujoco.mjtGain.mjGAIN_FIXED
+        model.actuator_biastype[act] = mujoco.mjtBias.mjBIAS_AFFINE
+        model.actuator_gainprm[act, 0] = K_P
+        model.actuator_biasprm[act, 0] = 0.0
+        model.actuator_biasprm[act, 1] = -K_P
+        model.actuator_biasprm[act, 2] = -K_D
+        self._K_P, self._K_D = K_P, K_D
+
+    def command(self, q_d: NDArray[np.float64], v_d: NDArray[np.float64]) -> None:
+        """Send q_d, q̇_d (n,) to the position servos; they hold them until the next command.
+
+        The servo acts on the encoder reading: with an encoder offset it holds the joint that
+        far from q_d. The velocity feed-forward enters the set point, K_P (q_d + q̇_d K_D/K_P - q)
+        - K_D q̇ = K_P (q_d - q) + K_D (q̇_d - q̇).
+        """
+        if not self._K_P.any():
+            raise InvalidParameter(
+                f"{self.robot.name}: the position servos have no gains; call set_servo_gains"
+            )
+        np.subtract(q_d, self.encoder_offset, out=self._ctrl)
+        self._ctrl += v_d * self._K_D / self._K_P
+        self.data.ctrl[self._act] = self._ctrl
+
+    def advance(self, steps: int) -> None:
+        """Run ``steps`` physics steps with the current commands (and any push due)."""
+        self._apply_pushes()
+        mujoco.mj_step(self.model, self.data, nstep=steps)
 
     def step(self, tau: ArrayLike) -> None:
-        """Apply joint torques tau (n,) in N m for one physics step."""
+        """Apply joint torques tau (n,) in N m for one physics step (``actuation="torque"``)."""
         self.data.ctrl[self._act] = tau
+        self._apply_pushes()
         mujoco.mj_step(self.model, self.data)
+
+    def _apply_pushes(self) -> None:
+        if not self._pushes:
+            return
+        now = self.data.time
+        self.data.xfrc_applied[:] = 0.0
+        for push, body in self._pushes:
+            if push.time <= now < push.time + push.duration:
+                self.data.xfrc_applied[body, :3] += push.force
 
     def ground_contact(self) -> GroundContact:
         """Centre of pressure of the floor contacts and the soles that touch the floor."""
