@@ -10,7 +10,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import as_vector, positive
+from ._validation import as_vector, non_negative, positive
 from .errors import JacompError, NonFiniteValue, ShapeMismatch
 from .inverses import Inverse, SRInverse
 from .limiter import LyapunovLimiter
@@ -56,8 +56,11 @@ class Compensator:
     Joint vectors (n,) follow ``robot.joint_names``. For a floating base only the joints are
     corrected; the base follows from the held ``support`` frame (see `jacomp.stack`).
 
-    ``limiter`` (a `jacomp.limiter.LyapunovLimiter`) scales q̇_c so that the Lyapunov bound of
-    eq. (14) holds. Inputs are checked before any state changes; NaN or Inf in any input or result raises
+    ``posture_gain`` (1/s, default 0: off) adds a secondary task in the null space of the stack
+    that pulls Δq back toward zero, q_d toward q_t (the posture task of Pink and mink):
+    q̇_c = u + J^#(ẋ - J u) with u = -posture_gain Δq, so that over a long walk Δq stays bounded
+    while the tasks and constraints are served first. ``limiter`` (a `jacomp.limiter.LyapunovLimiter`)
+    scales q̇_c so that the Lyapunov bound of eq. (14) holds. Inputs are checked before any state changes; NaN or Inf in any input or result raises
     `NonFiniteValue` and leaves Δq unchanged.
     """
 
@@ -71,8 +74,10 @@ class Compensator:
         inverse: Inverse | None = None,
         support: str | None = None,
         limiter: LyapunovLimiter | None = None,
+        posture_gain: float = 0.0,
     ) -> None:
         self.T = positive(T, "T (sample period, s)")
+        self.posture_gain = non_negative(posture_gain, "posture_gain (1/s)")
         self.robot = robot
         self.stack = TaskStack(robot, tasks, constraints, support=support)
         self.inverse: Inverse = SRInverse() if inverse is None else inverse
@@ -159,8 +164,13 @@ class Compensator:
         """q_d, v_d, Δq, q̇_c, the inverse's solution and the limiter's scale, from the inputs."""
         stack = self.stack
         stack.update(self._q_a, self._v_a)
-        solution = self.inverse.solve(stack.J, stack.rhs)
-        qdot_c = solution.qdot
+        if self.posture_gain:  # the posture task in the null space: u + J^#(rhs - J u)
+            posture = self._dq * -self.posture_gain
+            solution = self.inverse.solve(stack.J, stack.rhs - stack.J @ posture)
+            qdot_c = solution.qdot + posture
+        else:
+            solution = self.inverse.solve(stack.J, stack.rhs)
+            qdot_c = solution.qdot
         scale = 1.0
         if self.limiter is not None:  # Sec. IV-B: alter the posture slowly enough for eq. (14)
             q_e = self._q_t + self._dq - self._q_a[self.robot.idx_q]

@@ -6,6 +6,7 @@ import csv
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -16,8 +17,38 @@ from ..errors import InvalidParameter, NonFiniteValue, ShapeMismatch
 from ..support import support_margin
 from .pd import JointPD
 from .plant import MujocoPlant
+from .sensors import Sensors
+
+if TYPE_CHECKING:  # the walking compensator is a controller above the plant: no import at run time
+    from ..walking.compensator import WalkingCompensator
 
 __all__ = ["SimulationLog", "simulate"]
+
+_WALK_COLUMNS = (
+    "support",
+    "com_plan_x",
+    "com_plan_y",
+    "com_est_x",
+    "com_est_y",
+    "com_ref_x",
+    "com_ref_y",
+    "zmp_plan_x",
+    "zmp_plan_y",
+    "zmp_meas_x",
+    "zmp_meas_y",
+    "zmp_cmd_x",
+    "zmp_cmd_y",
+    "dcm_x",
+    "dcm_y",
+    "dcm_plan_x",
+    "dcm_plan_y",
+    "offset_x",
+    "offset_y",
+    "base_est_x",
+    "base_est_y",
+    "base_est_z",
+)
+"""Walking-compensator columns of a log: plan and estimate in the estimate's world frame (m)."""
 
 
 @dataclass
@@ -78,6 +109,8 @@ def simulate(
     before_step: Callable[[int], None] | None = None,
     stop: Callable[[MujocoPlant], bool] | None = None,
     on_sample: Callable[[int, int], None] | None = None,
+    walker: WalkingCompensator | None = None,
+    sensors: Sensors | None = None,
 ) -> SimulationLog:
     """Run the loop from the plant's current state for ``duration`` seconds.
 
@@ -94,9 +127,23 @@ def simulate(
     ``contact_force`` (N). ``before_step(k)`` runs before sample k (to move targets or switch the
     support); ``stop(plant)`` ends the run early when it returns True (e.g. a fall), and the log
     then holds the samples so far. ``on_sample(k, N)`` is called after every sample (progress).
+
+    A floating base also logs the plant's true CoM, ``com_x``, ``com_y``, ``com_z``. A
+    ``walker`` (`jacomp.walking.WalkingCompensator`, instead of ``compensator``) is fed from
+    ``sensors`` (default: noise-free `Sensors` of the plant) and adds the columns of its plan,
+    estimate and reference: ``support``, ``com_plan_*``, ``com_est_*``, ``com_ref_*``,
+    ``zmp_plan_*``, ``zmp_meas_*``, ``zmp_cmd_*``, ``dcm_*``, ``dcm_plan_*``, ``offset_*`` and
+    ``base_est_*`` (m), with its task errors, ``condition`` and ``qdot_c_norm``.
     """
     robot = plant.robot
-    T = compensator.T if compensator is not None else DEFAULT_T
+    if walker is not None and compensator is not None:
+        raise InvalidParameter("give a compensator or a walker, not both")
+    if walker is not None:
+        walker.reset()
+        sensors = Sensors(plant, T=walker.T) if sensors is None else sensors
+        sensors.reset()
+    controller = walker if walker is not None else compensator
+    T = controller.T if controller is not None else DEFAULT_T
     substeps = round(T / plant.timestep)
     if substeps < 1 or abs(substeps * plant.timestep - T) > 1e-9:
         raise InvalidParameter(
@@ -107,7 +154,7 @@ def simulate(
     q_ref = _reference(q_t, n_samples, n, "q_t")
     v_ref = _reference(np.zeros(n) if v_t is None else v_t, n_samples, n, "v_t")
     frames = tuple(frames)
-    labels = compensator.labels if compensator is not None else ()
+    labels = controller.labels if controller is not None else ()
     servo = plant.actuation == "position"
     if servo:
         if pd.compensation != "none":
@@ -126,6 +173,8 @@ def simulate(
     frame_log = np.empty((n_samples, len(frames), 3))
     configurations = np.empty((n_samples, robot.nq))
     contact_log = np.full((n_samples, 4), np.nan)
+    com_log = np.full((n_samples, 3), np.nan)
+    walk_log = np.full((n_samples, len(_WALK_COLUMNS)), np.nan)
     time = np.empty(n_samples)
     done = n_samples
     for k in range(n_samples):
@@ -138,9 +187,18 @@ def simulate(
             frame_log[k, i] = plant.site_position(frame)
         if contacts:
             contact_log[k] = _contact_row(plant)
+        if robot.floating_base:
+            com_log[k] = plant.centre_of_mass()
         if before_step is not None:
             before_step(k)
-        if compensator is not None:
+        if walker is not None:
+            step = walker.step(k, q_t=q_ref[k], v_t=v_ref[k], measurement=sensors.read())
+            q_d, v_d, correction = step.q_d, step.v_d, step.correction
+            err_log[k] = correction.x_err
+            cond_log[k] = correction.condition
+            norm_log[k] = correction.qdot_c_norm
+            walk_log[k] = _walk_row(step)
+        elif compensator is not None:
             correction = compensator.step(q_t=q_ref[k], v_t=v_ref[k], q_a=q_a, v_a=v_a)
             q_d, v_d = correction.q_d, correction.v_d
             err_log[k] = correction.x_err
@@ -179,9 +237,15 @@ def simulate(
     if contacts:
         for i, name in enumerate(("zmp_x", "zmp_y", "zmp_margin", "contact_force")):
             columns[name] = contact_log[:, i]
+    if robot.floating_base:
+        for a, axis in enumerate("xyz"):
+            columns[f"com_{axis}"] = com_log[:, a]
+    if walker is not None:
+        for i, name in enumerate(_WALK_COLUMNS):
+            columns[name] = walk_log[:, i]
     for i, label in enumerate(labels):
         columns[f"err_{label}"] = err_log[:, i]
-    if compensator is not None:
+    if controller is not None:
         columns["condition"] = cond_log
         columns["qdot_c_norm"] = norm_log
     return SimulationLog({name: values[:done] for name, values in columns.items()}, configurations[:done])
@@ -195,3 +259,21 @@ def _contact_row(plant: MujocoPlant) -> tuple[float, float, float, float]:
     robot = plant.robot
     soles = [plant.site_placement(robot.frames[role]) for role in sorted(contact.soles)]
     return (*contact.cop, support_margin(robot, soles, contact.cop), contact.force)
+
+
+def _walk_row(step) -> list[float]:
+    """The `_WALK_COLUMNS` of one `jacomp.walking.WalkCorrection`."""
+    reference, state = step.reference, step.state
+    return [
+        float(step.support),
+        *step.com_plan,
+        *state.com[:2],
+        *reference.com,
+        *step.zmp_plan,
+        *state.zmp,
+        *reference.zmp_command,
+        *step.dcm,
+        *step.dcm_plan,
+        *reference.offset,
+        *state.q[:3],
+    ]

@@ -302,6 +302,7 @@ class MujocoPlant:
         )
         self._site_ids = {n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, n) for n in self.site_names}
         self._floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        self._root = int(model.body_rootid[1])
         self._sole_body = {
             int(model.site_bodyid[self._site_ids[robot.frames[role]]]): role for role in self._sole_roles
         }
@@ -444,6 +445,10 @@ class MujocoPlant:
                 soles.add(role)
         cop = moment / total if total > 0 else np.full(2, np.nan)
         return GroundContact(cop, total, frozenset(soles))
+
+    def centre_of_mass(self) -> NDArray[np.float64]:
+        """The plant's true centre of mass in the world (3,), m (its masses, not the model's)."""
+        return self.data.subtree_com[self._root].copy()
 
     def site_placement(self, frame: str) -> pin.SE3:
         """World placement of a frame that was added as a site."""

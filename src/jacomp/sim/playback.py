@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -15,11 +16,18 @@ from ..trajectory.files import Trajectory
 from .loop import SimulationLog, simulate
 from .pd import JointPD
 from .plant import MujocoPlant
+from .sensors import Sensors
 
-__all__ = ["EDGE", "FALL_HEIGHT_RATIO", "Playback", "play"]
+if TYPE_CHECKING:
+    from ..walking.compensator import WalkingCompensator
+
+__all__ = ["EDGE", "FALL_HEIGHT_RATIO", "FALL_TILT", "Playback", "play"]
 
 FALL_HEIGHT_RATIO = 0.6
-"""The robot has fallen when its base is lower than this fraction of its initial height."""
+"""The robot has fallen when its base is lower than this fraction of its initial height..."""
+
+FALL_TILT = math.radians(45.0)
+"""... or its torso (the base if the description names no torso) is tilted more than this, rad."""
 
 EDGE = 1e-3
 """A centre of pressure closer than this to the support polygon's edge (m) is on the edge."""
@@ -44,10 +52,50 @@ class Playback(NamedTuple):
     """Simulated time, s."""
     wall: float
     """Wall-clock time, s."""
+    fall_time: float | None = None
+    """Time of the fall, s (None if the robot stayed up)."""
+    com_error_max: float = math.nan
+    """Largest horizontal distance between the plant's true CoM and the plan's CoM, m (NaN
+    without a plan)."""
+    base_error_final: float = math.nan
+    """Horizontal distance between the final base position and the planned one, m."""
 
     @property
     def real_time_factor(self) -> float:
         return self.simulated / self.wall if self.wall > 0 else float("inf")
+
+    def summary(self) -> dict[str, float | bool | None]:
+        """The figures of the run as a JSON-ready dict (m, s; NaN becomes None)."""
+        figures = {
+            "fell": self.fell,
+            "fall_time": self.fall_time,
+            "worst_zmp_margin": self.worst_zmp_margin,
+            "median_zmp_margin": self.median_zmp_margin,
+            "edge_fraction": self.edge_fraction,
+            "com_error_max": self.com_error_max,
+            "base_error_final": self.base_error_final,
+            "simulated": self.simulated,
+            "real_time_factor": self.real_time_factor,
+        }
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in figures.items()}
+
+
+class _FallDetector:
+    """Base below `FALL_HEIGHT_RATIO` of its start height, or torso tilted beyond `FALL_TILT`."""
+
+    def __init__(self, robot: Robot, plant: MujocoPlant, start_height: float) -> None:
+        self.floor = FALL_HEIGHT_RATIO * start_height
+        frame = robot.frames.get("torso", robot.frames.get("base"))
+        self._torso = frame if frame in plant.site_names else None
+        self._cos_limit = math.cos(FALL_TILT)
+
+    def __call__(self, plant: MujocoPlant) -> bool:
+        if plant.data.qpos[2] < self.floor:  # free joint first in qpos
+            return True
+        if self._torso is None:
+            return False
+        up = plant.site_placement(self._torso).rotation[2, 2]  # cos of the tilt of its z axis
+        return bool(up < self._cos_limit)
 
 
 def play(
@@ -57,19 +105,24 @@ def play(
     *,
     plant: MujocoPlant | None = None,
     compensator: Compensator | None = None,
+    walker: WalkingCompensator | None = None,
+    sensors: Sensors | None = None,
     before_step: Callable[[int], None] | None = None,
     on_sample: Callable[[int, int], None] | None = None,
 ) -> Playback:
     """Replay ``trajectory`` (at its own period) from its first configuration, at rest.
 
-    Stops early if the robot falls (base below `FALL_HEIGHT_RATIO` of its initial height).
+    The robot starts on the plant's floor (`MujocoPlant.place`: on a slope it stands on the
+    slope). Stops early when it falls (`FALL_HEIGHT_RATIO`, `FALL_TILT`); the standing phase at
+    the end of a generated walk is part of the replay, so a robot still falling when the steps
+    end is counted as fallen. ``walker`` (a `jacomp.walking.WalkingCompensator`) compensates
+    the walk from ``sensors`` (see `jacomp.sim.simulate`).
     """
     trajectory = trajectory.for_robot(robot)
     plant = plant if plant is not None else MujocoPlant(robot)
     start = trajectory.configurations(robot)[0]
-    plant.set_state(start, np.zeros(robot.nv))
-    floor = FALL_HEIGHT_RATIO * start[2]
-    fallen = lambda p: bool(p.data.qpos[2] < floor)  # noqa: E731  (free joint first in qpos)
+    plant.place(start)
+    fallen = _FallDetector(robot, plant, plant.data.qpos[2]) if robot.floating_base else None
     begin = time.perf_counter()
     log = simulate(
         plant,
@@ -80,8 +133,10 @@ def play(
         duration=len(trajectory) * trajectory.period,
         contacts=plant.has_floor,
         before_step=before_step,
-        stop=fallen if robot.floating_base else None,
+        stop=fallen,
         on_sample=on_sample,
+        walker=walker,
+        sensors=sensors,
     )
     wall = time.perf_counter() - begin
     q, _ = plant.state()
@@ -90,13 +145,26 @@ def play(
         margin = log["zmp_margin"][touching[0] :] if touching.size else np.array([-np.inf])
     else:
         margin = np.array([np.nan])
+    fell = fallen is not None and fallen(plant)
+    com_error, base_error = math.nan, math.nan
+    if robot.floating_base:
+        done = len(log)
+        if {"plan_com_x", "plan_com_y"} <= set(trajectory.plan):
+            planned = np.column_stack([trajectory.plan["plan_com_x"], trajectory.plan["plan_com_y"]])
+            true = np.column_stack([log["com_x"], log["com_y"]])
+            com_error = float(np.linalg.norm(true - planned[:done], axis=1).max())
+        if trajectory.base is not None:
+            base_error = float(np.linalg.norm(q[:2] - trajectory.base[done - 1, :2]))
     return Playback(
         log=log,
         base_final=q[:3].copy() if robot.floating_base else None,
         worst_zmp_margin=float(np.min(margin)),
         median_zmp_margin=float(np.median(margin)),
         edge_fraction=float(np.mean(margin < EDGE)),
-        fell=robot.floating_base and fallen(plant),
+        fell=fell,
         simulated=float(len(log) * trajectory.period),
         wall=wall,
+        fall_time=float(log["t"][-1]) if fell else None,
+        com_error_max=com_error,
+        base_error_final=base_error,
     )

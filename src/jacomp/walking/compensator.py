@@ -1,0 +1,217 @@
+"""Jacobi Compensation of a precalculated walk (Secs. I, II, VI), driven by its plan columns.
+
+At every sample the stance sole of the plan is the compensator's support (its 6-D constraint is
+eliminated, see `jacomp.stack`); the other sole is a 6-D constraint that keeps it on its planned
+motion relative to the stance sole (the swing foot still swings as planned; in double support
+the second sole stays on the ground); a CoM (x, y) task tracks the reference of a
+`jacomp.walking.feedback` law. The constraint velocity is c = K_c e, with e the pose of the
+other sole relative to the stance sole at q_t minus that at the command q_t + Δq (computed on
+the model, not measured): a velocity-level constraint alone drifts, because a Δq that tilts the
+stance leg moves the swing sole differently as the swing leg moves (closed-loop inverse
+kinematics, Siciliano and Sciavicco). Δq is carried over when the support
+switches, so q_d stays continuous, and a posture task in the null space pulls Δq back toward
+zero (`FeedbackGains.posture_gain`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ..compensator import Compensator, Correction
+from ..inverses import Inverse, SRInverse
+from ..models.robot import Robot
+from ..sim.sensors import Measurement
+from ..support import sole_corners
+from ..tasks import ComTask, Constraint, FrameTask
+from ..trajectory.files import Trajectory
+from ..trajectory.footsteps import SIDES
+from .estimator import RobotState, StateEstimator
+from .feedback import Feedback, FeedbackGains, FeedbackLaw, Reference
+from .plan import WalkPlan
+
+__all__ = ["CONSTRAINT_GAIN", "WalkCorrection", "WalkingCompensator"]
+
+CONSTRAINT_GAIN = 50.0
+"""K_c of the other sole's constraint, 1/s: 20 % of the commanded pose error per 4 ms sample."""
+
+
+class WalkCorrection(NamedTuple):
+    """One sample of the walking compensator: the command, the state it saw and its reference."""
+
+    q_d: NDArray[np.float64]
+    """Desired joint positions (n,), rad."""
+    v_d: NDArray[np.float64]
+    """Desired joint velocities (n,), rad/s."""
+    correction: Correction
+    """The underlying `Compensator` sample (Δq, q̇_c, task errors, conditioning)."""
+    state: RobotState
+    """The estimated state."""
+    reference: Reference
+    """The feedback law's CoM reference (world frame of the estimate)."""
+    support: int
+    """Stance sole, 0 left, 1 right."""
+    com_plan: NDArray[np.float64]
+    """The plan's CoM carried onto the measured stance sole (2,), m."""
+    zmp_plan: NDArray[np.float64]
+    """The plan's ZMP carried onto the measured stance sole (2,), m."""
+    dcm: NDArray[np.float64]
+    """Estimated DCM ξ = c + ċ/ω (2,), m."""
+    dcm_plan: NDArray[np.float64]
+    """The plan's DCM carried onto the measured stance sole (2,), m."""
+
+
+class WalkingCompensator:
+    """Compensates a walk of a floating-base biped from its estimated state.
+
+    ``trajectory`` carries the plan columns of `jacomp.trajectory.gait.generate_gait`;
+    ``feedback`` names the CoM law (`jacomp.walking.feedback`); ``estimator`` turns
+    measurements into states (`StateEstimator`, or `GroundTruth` for diagnosis).
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        trajectory: Trajectory,
+        *,
+        feedback: Feedback = "zmp",
+        gains: FeedbackGains | None = None,
+        estimator: StateEstimator | None = None,
+        inverse: Inverse | None = None,
+    ) -> None:
+        self.robot = robot
+        self.plan = WalkPlan.of(trajectory)
+        self.T = self.plan.T
+        self.gains = FeedbackGains() if gains is None else gains
+        self.law = FeedbackLaw(feedback, self.gains, omega=self.plan.omega, T=self.T)
+        self.estimator = StateEstimator(robot) if estimator is None else estimator
+        self._soles = tuple(robot.frame(f"{side}_sole") for side in SIDES)
+        inverse = SRInverse() if inverse is None else inverse
+        self._com_tasks = []
+        self._compensators = []
+        self._constraints = []
+        for stance in (0, 1):
+            com = ComTask(robot, axes="xy", gain_p=self.gains.gain_p, gain_d=self.gains.gain_d)
+            other = Constraint(FrameTask(robot, self._soles[1 - stance], axes="xyz", angular_axes="xyz"))
+            self._com_tasks.append(com)
+            self._constraints.append(other)
+            self._compensators.append(
+                Compensator(
+                    robot,
+                    [com],
+                    [other],
+                    T=self.T,
+                    inverse=inverse,
+                    support=self._soles[stance],
+                    posture_gain=self.gains.posture_gain,
+                )
+            )
+        self._stance = int(self.plan.support[0])
+        self._q0 = trajectory.configurations(robot)[0]
+        self._data = robot.model.createData()
+        self._sole_ids = tuple(robot.frame_id(frame) for frame in self._soles)
+        self._q_model = self._q0.copy()
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return self._compensators[0].labels
+
+    @property
+    def feedback(self) -> Feedback:
+        return self.law.feedback
+
+    def reset(self) -> None:
+        """Start the walk: Δq = 0, the estimator at the trajectory's first configuration."""
+        self._stance = int(self.plan.support[0])
+        for compensator in self._compensators:
+            compensator.reset()
+        self.law.reset()
+        self.estimator.reset(self._q0, self._stance)
+
+    def step(
+        self, k: int, *, q_t: NDArray[np.float64], v_t: NDArray[np.float64], measurement: Measurement
+    ) -> WalkCorrection:
+        """The command at sample k of the plan for the precalculated q_t, q̇_t and a measurement."""
+        plan = self.plan
+        k = min(k, len(plan) - 1)
+        stance = int(plan.support[k])
+        if stance != self._stance:  # hand Δq over: q_d is continuous across the switch
+            self._compensators[stance].reset(dq=self._compensators[self._stance].dq)
+            self._stance = stance
+        state = self.estimator.update(measurement, stance)
+        carry = _Carry(plan.soles[stance, k], state.soles[stance])
+        com_plan = carry.point(plan.com[k, :2])
+        zmp_plan = carry.point(plan.zmp[k])
+        dcm_plan = carry.point(plan.dcm(k))
+        on_ground = [state.soles[i] for i in (0, 1) if plan.contact[i, k]]
+        corners = np.vstack([sole_corners(self.robot, s)[:, :2] for s in on_ground])
+        reference = self.law.reference(
+            com_plan=com_plan,
+            com_velocity_plan=carry.vector(plan.com_velocity[k, :2]),
+            zmp_plan=zmp_plan,
+            com=state.com[:2],
+            com_velocity=state.com_velocity[:2],
+            zmp=state.zmp,
+            support=corners,
+        )
+        self._com_tasks[stance].set_target(reference.com, reference.com_velocity)
+        error = self._relative_error(stance, q_t, self._compensators[stance].dq, state.soles[stance])
+        self._constraints[stance].set_velocity(CONSTRAINT_GAIN * error)
+        correction = self._compensators[stance].step(q_t=q_t, v_t=v_t, q_a=state.q, v_a=state.v)
+        dcm = state.com[:2] + state.com_velocity[:2] / plan.omega
+        return WalkCorrection(
+            correction.q_d,
+            correction.v_d,
+            correction,
+            state,
+            reference,
+            stance,
+            com_plan,
+            zmp_plan,
+            dcm,
+            dcm_plan,
+        )
+
+    def _relative_error(
+        self, stance: int, q_t: NDArray[np.float64], dq: NDArray[np.float64], stance_sole: pin.SE3
+    ) -> NDArray[np.float64]:
+        """Pose of the other sole relative to the stance sole at q_t minus at q_t + Δq (6,), in
+        world-aligned axes (position m, rotation vector rad)."""
+        planned = self._relative_pose(stance, q_t)
+        commanded = self._relative_pose(stance, q_t + dq)
+        rotation = stance_sole.rotation
+        return np.concatenate(
+            [
+                rotation @ (planned.translation - commanded.translation),
+                rotation @ pin.log3(planned.rotation @ commanded.rotation.T),
+            ]
+        )
+
+    def _relative_pose(self, stance: int, q_joints: NDArray[np.float64]) -> pin.SE3:
+        model, data, q = self.robot.model, self._data, self._q_model
+        q[self.robot.idx_q] = q_joints
+        pin.forwardKinematics(model, data, q)
+        stance_sole = pin.updateFramePlacement(model, data, self._sole_ids[stance])
+        other = pin.updateFramePlacement(model, data, self._sole_ids[1 - stance])
+        return stance_sole.actInv(other)
+
+
+class _Carry:
+    """Carries plan points from the planned stance sole onto the measured one (position, yaw)."""
+
+    def __init__(self, planned: NDArray[np.float64], measured: pin.SE3) -> None:
+        yaw = math.atan2(measured.rotation[1, 0], measured.rotation[0, 0]) - planned[3]
+        c, s = math.cos(yaw), math.sin(yaw)
+        self._rotation = np.array([[c, -s], [s, c]])
+        self._planned = planned[:2]
+        self._measured = measured.translation[:2]
+
+    def point(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self._measured + self._rotation @ (x - self._planned)
+
+    def vector(self, v: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self._rotation @ v

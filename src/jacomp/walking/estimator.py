@@ -1,0 +1,134 @@
+"""State estimation from the sensors a walking robot has (encoders, pelvis IMU, ankle F/T).
+
+The base orientation is the IMU's attitude; the base position follows from leg odometry: the
+stance sole is assumed to stay where it was when it became the stance sole, and the base is
+placed so that the kinematics (encoders) put that sole there. The base velocity follows from
+the same assumption (the stance sole does not move) with the gyroscope's angular velocity.
+The ZMP is the centre of pressure of the soles' F/T wrenches (Kajita et al., "Introduction to
+Humanoid Robotics", Sec. 3.3).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ..models.robot import FLOATING_BASE_NQ, FLOATING_BASE_NV, Robot
+from ..sim.plant import MujocoPlant
+from ..sim.sensors import Measurement
+from ..trajectory.footsteps import SIDES
+
+__all__ = ["CONTACT_FORCE_RATIO", "GroundTruth", "RobotState", "StateEstimator"]
+
+CONTACT_FORCE_RATIO = 0.05
+"""A sole whose normal force exceeds this fraction of the robot's weight counts in the ZMP."""
+
+
+class RobotState(NamedTuple):
+    """The estimated state of a walking robot at one sample (world frame of the estimate)."""
+
+    q: NDArray[np.float64]
+    """Configuration (nq,) in Pinocchio's layout."""
+    v: NDArray[np.float64]
+    """Velocity (nv,)."""
+    com: NDArray[np.float64]
+    """CoM of the controller's model at q (3,), m."""
+    com_velocity: NDArray[np.float64]
+    """(3,), m/s."""
+    soles: tuple[pin.SE3, pin.SE3]
+    """World placements of the left and right sole frames."""
+    zmp: NDArray[np.float64]
+    """Measured ZMP (centre of pressure) on the ground (2,), m; NaN without contact."""
+    normal_force: NDArray[np.float64]
+    """Normal force under each sole (2,), N."""
+
+
+class _Kinematics(NamedTuple):
+    com: NDArray[np.float64]
+    com_velocity: NDArray[np.float64]
+    soles: tuple[pin.SE3, pin.SE3]
+
+
+class StateEstimator:
+    """Base pose and velocity from leg odometry and the IMU; ZMP from the ankle F/T sensors."""
+
+    def __init__(self, robot: Robot) -> None:
+        self.robot = robot
+        self._data = robot.model.createData()
+        self._sole_ids = tuple(robot.frame_id(robot.frame(f"{s}_sole")) for s in SIDES)
+        self._weight = float(sum(i.mass for i in robot.model.inertias) * -robot.model.gravity.linear[2])
+        self._anchor = np.zeros(3)
+        self._stance = 0
+        self._q = robot.q0.copy()
+        self._v = np.zeros(robot.nv)
+
+    def reset(self, q: NDArray[np.float64], stance: int) -> None:
+        """Start from configuration q (nq,) with sole ``stance`` (0 left, 1 right) on the ground."""
+        self._q = q.copy()
+        self._stance = stance
+        pin.framesForwardKinematics(self.robot.model, self._data, self._q)
+        self._anchor = self._data.oMf[self._sole_ids[stance]].translation.copy()
+
+    def update(self, m: Measurement, stance: int) -> RobotState:
+        """The state for measurement ``m`` with sole ``stance`` (0 left, 1 right) holding the robot."""
+        robot, model, data = self.robot, self.robot.model, self._data
+        if stance != self._stance:  # the new stance sole stays where the estimate has it now
+            pin.framesForwardKinematics(model, data, self._q)
+            self._anchor = data.oMf[self._sole_ids[stance]].translation.copy()
+            self._stance = stance
+        q, v = self._q, self._v
+        q[robot.idx_q] = m.q_joints
+        q[:3] = 0.0
+        q[3:FLOATING_BASE_NQ] = m.imu_orientation / np.linalg.norm(m.imu_orientation)
+        sole = self._sole_ids[stance]
+        pin.framesForwardKinematics(model, data, q)
+        q[:3] = self._anchor - data.oMf[sole].translation
+        # stance sole at rest: J_lin [v_b; w_b; q̇] = 0 gives the base's linear velocity (base frame)
+        v[3:FLOATING_BASE_NV] = m.imu_angular_velocity
+        v[robot.idx_v] = m.v_joints
+        v[:3] = 0.0
+        jacobian = pin.computeFrameJacobian(model, data, q, sole, pin.LOCAL)[:3]
+        v[:3] = np.linalg.solve(jacobian[:, :3], -jacobian[:, 3:] @ v[3:])
+        kinematics = self._kinematics(q, v)
+        zmp, normal = self._zmp(m.wrenches, kinematics.soles)
+        return RobotState(q.copy(), v.copy(), *kinematics, zmp, normal)
+
+    def _kinematics(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> _Kinematics:
+        model, data = self.robot.model, self._data
+        pin.centerOfMass(model, data, q, v)
+        pin.updateFramePlacements(model, data)
+        soles = (data.oMf[self._sole_ids[0]].copy(), data.oMf[self._sole_ids[1]].copy())
+        return _Kinematics(data.com[0].copy(), data.vcom[0].copy(), soles)
+
+    def _zmp(
+        self, wrenches: NDArray[np.float64], soles: tuple[pin.SE3, pin.SE3]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Centre of pressure of the sole wrenches (2, 6) in their sole frames, world (2,)."""
+        moment, total = np.zeros(2), 0.0
+        normal = np.maximum(wrenches[:, 2], 0.0)
+        for wrench, placement, force in zip(wrenches, soles, normal):
+            if force < CONTACT_FORCE_RATIO * self._weight:
+                continue
+            local = np.array([-wrench[4] / force, wrench[3] / force, 0.0])  # CoP in the sole frame
+            moment += force * placement.act(local)[:2]
+            total += force
+        zmp = moment / total if total > 0 else np.full(2, np.nan)
+        return zmp, normal
+
+
+class GroundTruth(StateEstimator):
+    """The simulator's own state and contact centre of pressure, for diagnosis (not a sensor)."""
+
+    def __init__(self, robot: Robot, plant: MujocoPlant) -> None:
+        super().__init__(robot)
+        self.plant = plant
+
+    def update(self, m: Measurement, stance: int) -> RobotState:
+        q, v = self.plant.state()
+        kinematics = self._kinematics(q, v)
+        contact = self.plant.ground_contact()
+        normal = np.array([contact.force if f"{s}_sole" in contact.soles else 0.0 for s in SIDES])
+        return RobotState(q, v, *kinematics, contact.cop.copy(), normal)
