@@ -59,8 +59,9 @@ class Compensator:
     ``posture_gain`` (1/s, default 0: off) adds a secondary task in the null space of the stack
     that pulls Δq back toward zero, q_d toward q_t (the posture task of Pink and mink):
     q̇_c = u + J^#(ẋ - J u) with u = -posture_gain Δq, so that over a long walk Δq stays bounded
-    while the tasks and constraints are served first. ``limiter`` (a `jacomp.limiter.LyapunovLimiter`)
-    scales q̇_c so that the Lyapunov bound of eq. (14) holds. Inputs are checked before any state changes; NaN or Inf in any input or result raises
+    while the tasks and constraints are served first. ``limiter`` (a
+    `jacomp.limiter.LyapunovLimiter`) scales q̇_c so that the Lyapunov bound of eq. (14) holds.
+    Inputs are checked before any state changes; NaN or Inf in any input or result raises
     `NonFiniteValue` and leaves Δq unchanged.
     """
 
