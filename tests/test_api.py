@@ -30,6 +30,8 @@ MODULES = [
     "jacomp.trajectory.ik",
     "jacomp.trajectory.gait",
     "jacomp.trajectory.check",
+    "jacomp.trajectory.zmp",
+    "jacomp.trajectory.dynamics_filter",
     "jacomp.trajectory.database",
     "jacomp.trajectory.figures",
     "jacomp.analysis.conditioning",

@@ -6,11 +6,12 @@ import pytest
 import jacomp as jc
 from jacomp.sim import JointPD
 from jacomp.sim.playback import play
-from jacomp.trajectory.check import check_trajectory, multibody_zmp
+from jacomp.trajectory.check import check_trajectory
 from jacomp.trajectory.database import open_database
 from jacomp.trajectory.files import Trajectory, read_trajectory, write_trajectory
 from jacomp.trajectory.footsteps import GaitParameters
 from jacomp.trajectory.gait import generate_gait
+from jacomp.trajectory.zmp import multibody_zmp
 
 WALKS = {
     "biped17": GaitParameters(steps=10, length=0.06),
@@ -48,13 +49,13 @@ def test_walk_passes_the_check(walk):
     assert report.passed
 
 
-def test_multibody_zmp_follows_the_cart_table_plan(walk):
+def test_multibody_zmp_follows_the_plan(walk):
     robot, gait = walk
     trajectory = gait.trajectory
     zmp = multibody_zmp(robot, trajectory.configurations(robot), trajectory.period)
     planned = np.column_stack([trajectory.plan["plan_zmp_x"], trajectory.plan["plan_zmp_y"]])
     error = np.linalg.norm(zmp - planned, axis=1)
-    assert np.median(error) < 0.01  # the cart-table model is a good, not an exact, approximation
+    assert np.median(error) < 1e-3  # the dynamics filter corrects the cart-table plan
 
 
 def test_multibody_zmp_of_a_standing_robot_is_under_its_com(talos):

@@ -172,13 +172,18 @@ def _cmd_gait(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     parameters = _gait_parameters(args)
     start = time.perf_counter()
-    gait = generate_gait(robot, parameters, on_progress=Progress(f"{robot.name} gait"))
+    gait = generate_gait(
+        robot, parameters, dynamics_filter=args.dynamics_filter, on_progress=Progress(f"{robot.name} gait")
+    )
     elapsed = time.perf_counter() - start
     out = write_trajectory(gait.trajectory, args.output)
+    before, after = gait.filter_residuals[0], gait.zmp_residual
     print(
         f"{out}: {len(gait.trajectory)} samples at {gait.trajectory.period * 1e3:g} ms, "
         f"{gait.trajectory.duration:.2f} s, generated in {elapsed:.2f} s "
-        f"(IK residual {gait.ik_residual:.1e})"
+        f"(IK residual {gait.ik_residual:.1e}; multibody ZMP - plan: median {after.median * 1e3:.2f} mm, "
+        f"worst {after.worst * 1e3:.1f} mm after {len(gait.filter_residuals) - 1} filter passes, "
+        f"{before.median * 1e3:.2f} mm and {before.worst * 1e3:.1f} mm before)"
     )
     if not args.no_plots:
         stem = out.with_suffix("")
@@ -441,6 +446,7 @@ def build_parser() -> argparse.ArgumentParser:
     robots = sub.add_parser("robots", help="list the built-in robot descriptions")
     robots.set_defaults(func=_cmd_robots)
 
+    from .trajectory.dynamics_filter import DEFAULT_ITERATIONS
     from .trajectory.footsteps import GaitParameters
 
     g = GaitParameters()
@@ -465,6 +471,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     gait.add_argument(
         "--turn", type=float, default=0.0, help="heading change per step in degrees (default: 0)"
+    )
+    gait.add_argument(
+        "--dynamics-filter",
+        type=int,
+        default=DEFAULT_ITERATIONS,
+        metavar="N",
+        help="passes of Kajita's dynamics filter on the CoM, 0: none (default: %(default)s)",
     )
     gait.add_argument(
         "-o",

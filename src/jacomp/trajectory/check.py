@@ -1,7 +1,7 @@
 """Validation of a precalculated walk: kinematics against its plan, contacts, ZMP, joint limits.
 
-The ZMP is computed from the full multibody model (Pinocchio's RNEA on the floating base: the
-wrench the ground must exert), not from the cart-table model that planned it.
+The ZMP is computed from the full multibody model (`multibody_zmp`: Pinocchio's RNEA on the
+floating base, the wrench the ground must exert), not from the cart-table model that planned it.
 """
 
 from __future__ import annotations
@@ -12,14 +12,14 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..errors import JacompError
-from ..models.robot import FLOATING_BASE_NQ, Robot
+from ..models.robot import Robot
 from ..support import sole_corners, support_margin
 from .files import Trajectory
 from .footsteps import SIDES
 from .gait import plan_of
+from .zmp import ZmpResidual, multibody_zmp, zmp_residual
 
-__all__ = ["CheckReport", "check_trajectory", "multibody_zmp"]
+__all__ = ["CheckReport", "check_trajectory"]
 
 CONTACT_HEIGHT = 1e-3
 """A sole lower than this (m) counts as on the ground when the file has no contact plan."""
@@ -42,6 +42,10 @@ class CheckReport:
     zmp_margin: float
     """min signed distance of the multibody ZMP to the support polygon's edges, m (< 0: outside)."""
     zmp_margin_time: float
+    zmp_residual: ZmpResidual | None
+    """Median and worst ‖multibody ZMP − plan_zmp‖, m (None without ``plan_zmp_{x,y}`` columns).
+    Informational: a walk whose multibody ZMP stays inside the soles is valid however far it is from
+    its plan's ZMP; the dynamics filter of `generate_gait` brings it to a fraction of a mm."""
     limit_violations: list[tuple[str, float, float, float]]
     """(joint, t, value, violated bound), first violation per joint."""
     tolerance: float
@@ -58,6 +62,12 @@ class CheckReport:
             and not self.limit_violations
         )
 
+    def _residual_text(self) -> str:
+        if self.zmp_residual is None:
+            return "no planned ZMP (plan_zmp_x, plan_zmp_y) in the trajectory"
+        median, worst = self.zmp_residual
+        return f"median {median * 1e3:.2f} mm, worst {worst * 1e3:.1f} mm"
+
     def lines(self) -> list[str]:
         mark = lambda ok: "ok  " if ok else "FAIL"  # noqa: E731
         mm, tol = 1e3, self.tolerance
@@ -69,6 +79,7 @@ class CheckReport:
             f"{mark(self.penetration <= tol)} ground penetration: max {self.penetration * mm:.4f} mm",
             f"{mark(self.zmp_margin > 0)} multibody ZMP inside the support polygon: worst margin "
             f"{self.zmp_margin * mm:.1f} mm at t = {self.zmp_margin_time:.3f} s",
+            f"info multibody ZMP follows the plan: {self._residual_text()}",
         ]
         if self.limit_violations:
             for joint, t, value, bound in self.limit_violations:
@@ -78,38 +89,6 @@ class CheckReport:
         else:
             out.append("ok   joint limits respected")
         return out
-
-
-def _accelerations(robot: Robot, q: NDArray[np.float64], T: float) -> tuple[NDArray, NDArray]:
-    """Central differences on the configuration manifold: v (N, nv), a (N, nv)."""
-    model = robot.model
-    n = len(q)
-    steps = np.array([pin.difference(model, q[k], q[k + 1]) for k in range(n - 1)]) / T  # (N-1, nv)
-    v = np.zeros((n, model.nv))
-    a = np.zeros((n, model.nv))
-    v[1:-1] = 0.5 * (steps[:-1] + steps[1:])
-    v[0], v[-1] = steps[0], steps[-1]
-    a[1:-1] = (steps[1:] - steps[:-1]) / T
-    return v, a
-
-
-def multibody_zmp(robot: Robot, q: NDArray[np.float64], T: float) -> NDArray[np.float64]:
-    """ZMP on the ground z = 0 from RNEA of the floating-base model, (N, 2) m.
-
-    τ_base = RNEA(q, v, a)[:6] is the wrench the ground must apply, in the base frame; moved
-    to the world origin it gives (f, n), and the ZMP is (-n_y / f_z, n_x / f_z).
-    """
-    if not robot.floating_base:
-        raise JacompError("the multibody ZMP needs a floating-base robot")
-    model, data = robot.model, robot.model.createData()
-    v, a = _accelerations(robot, q, T)
-    zmp = np.empty((len(q), 2))
-    for k in range(len(q)):
-        tau = pin.rnea(model, data, q[k], v[k], a[k])
-        wrench = pin.XYZQUATToSE3(q[k, :FLOATING_BASE_NQ]).act(pin.Force(tau[:6]))
-        f, n = wrench.linear, wrench.angular
-        zmp[k] = (-n[1] / f[2], n[0] / f[2])
-    return zmp
 
 
 def check_trajectory(robot: Robot, trajectory: Trajectory, *, tolerance: float = 1e-3) -> CheckReport:
@@ -152,6 +131,9 @@ def check_trajectory(robot: Robot, trajectory: Trajectory, *, tolerance: float =
     for k in range(len(q)):
         margin[k] = support_margin(robot, [soles[s][k] for s in SIDES if contact[s][k]], zmp[k])
     worst = int(np.argmin(margin))
+    residual = None
+    if {"plan_zmp_x", "plan_zmp_y"} <= set(plan):
+        residual = zmp_residual(zmp, np.column_stack([plan["plan_zmp_x"], plan["plan_zmp_y"]]))
     lower = model.lowerPositionLimit[robot.idx_q]
     upper = model.upperPositionLimit[robot.idx_q]
     violations = []
@@ -172,6 +154,7 @@ def check_trajectory(robot: Robot, trajectory: Trajectory, *, tolerance: float =
         penetration=penetration,
         zmp_margin=float(margin[worst]),
         zmp_margin_time=float(t[worst]),
+        zmp_residual=residual,
         limit_violations=violations,
         tolerance=tolerance,
         series={

@@ -51,6 +51,11 @@ METADATA_KEYS: Mapping[str, str] = {
     "robot": "name of the robot model the trajectory was made for (informational)",
     "period": "sample period in seconds; when present every time step must match it",
     "generator": "what produced the trajectory (planner, script, version, parameters)",
+    "zmp_residual": (
+        "'median=<m> worst=<m>': median and worst distance in metres, over the samples, between the "
+        "multibody ZMP of the motion and the plan's ZMP (plan_zmp_x, plan_zmp_y), as generated "
+        "(informational)"
+    ),
     "description": "free text",
 }
 """The documented metadata keys; other keys are kept and written back unchanged."""
