@@ -2,8 +2,9 @@
 
     python benchmarks/gait.py
 
-For biped17 (17 joints) and Talos (32 joints): footsteps, ZMP preview control (1.6 s preview)
-and whole-body IK at 4 ms; then the playback under joint PD at 1 kHz physics with foot contacts.
+For biped17 (17 joints) and Talos (32 joints): footsteps, ZMP preview control (1.6 s preview),
+whole-body IK at 4 ms and the dynamics filter (its default passes); then the playback under
+joint PD at 1 kHz physics with foot contacts.
 The baseline in the same run is the ZMP preview control alone, the part every generator needs.
 """
 
@@ -50,9 +51,9 @@ def main() -> None:
             f"{generate:>8.2f}s {playback:>8.2f}s {result.simulated / playback:>6.1f}  {outcome}"
         )
     print(
-        "preview: ZMP preview control alone; generate: footsteps + preview + whole-body IK; playback: MuJoCo"
+        "preview: ZMP preview control alone; generate: footsteps + preview + IK + dynamics filter; playback:"
     )
-    print("with PD at 1 kHz and sole contacts; RTF: simulated time / wall time (best of several runs).")
+    print("MuJoCo with PD at 1 kHz and sole contacts; RTF: simulated time / wall time (best of several).")
 
 
 if __name__ == "__main__":
