@@ -14,12 +14,15 @@ if sys.platform.startswith("linux") and "MUJOCO_GL" not in os.environ and not os
 
 from .compensator import DEFAULT_T, Compensator, Correction
 from .errors import (
+    CampaignMismatch,
+    ConfigError,
     FrameNotFound,
     InvalidAxes,
     InvalidGain,
     InvalidParameter,
     JacompError,
     NonFiniteValue,
+    ResultsFormatError,
     RobotModelError,
     ShapeMismatch,
     SingularJacobian,
@@ -35,8 +38,10 @@ __version__ = "0.1.0"
 __all__ = [
     "DEFAULT_K",
     "DEFAULT_T",
+    "CampaignMismatch",
     "ComTask",
     "Compensator",
+    "ConfigError",
     "Constraint",
     "Correction",
     "FrameNotFound",
@@ -47,6 +52,7 @@ __all__ = [
     "JacompError",
     "NonFiniteValue",
     "PseudoInverse",
+    "ResultsFormatError",
     "Robot",
     "RobotModelError",
     "SRInverse",

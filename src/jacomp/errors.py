@@ -5,12 +5,15 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 __all__ = [
+    "CampaignMismatch",
+    "ConfigError",
     "FrameNotFound",
     "InvalidAxes",
     "InvalidGain",
     "InvalidParameter",
     "JacompError",
     "NonFiniteValue",
+    "ResultsFormatError",
     "RobotModelError",
     "ShapeMismatch",
     "SingularJacobian",
@@ -88,3 +91,24 @@ class TrajectoryFormatError(JacompError, ValueError):
             + (f", column {column!r}" if column is not None else "")
         )
         super().__init__(f"{where}: {message}")
+
+
+class ConfigError(JacompError, ValueError):
+    """A campaign configuration that cannot be used; the message names the file and the key and,
+    where there is a choice, lists the valid ones."""
+
+    def __init__(self, path: str, key: str, message: str) -> None:
+        self.path, self.key = path, key
+        super().__init__(f"{path}: {key}: {message}" if key else f"{path}: {message}")
+
+
+class CampaignMismatch(JacompError):
+    """An output folder that holds the results of a different campaign configuration."""
+
+
+class ResultsFormatError(JacompError, ValueError):
+    """A results file that cannot be read; the message names the file and the line."""
+
+    def __init__(self, path: str, line: int, message: str) -> None:
+        self.path, self.line = path, line
+        super().__init__(f"{path}, line {line}: {message}")
