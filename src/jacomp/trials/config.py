@@ -1,0 +1,238 @@
+"""The campaign configuration: a TOML file read into validated dataclasses (docs/trials.md).
+
+Every error is a `jacomp.errors.ConfigError` that names the file and the key and lists the
+valid choices, raised before any trial runs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal, get_args
+
+from ..errors import ConfigError, InvalidParameter, JacompError
+from ..models import builtin_robots
+from ..trajectory.database import open_database
+from ..trajectory.footsteps import GaitParameters
+from ..walking import FEEDBACKS, Feedback, FeedbackGains
+from ._toml import Table
+from .levels import DISTURBANCES, ERROR_KEYS, ErrorLevel, parse_errors
+from .margins import DEFAULT_ITERATIONS, Margins
+
+__all__ = [
+    "CONTROLLER_KINDS",
+    "Campaign",
+    "Controller",
+    "ControllerKind",
+    "Walk",
+    "load_campaign",
+    "parse_campaign",
+]
+
+ControllerKind = Literal["open_loop", "compensated"]
+CONTROLLER_KINDS: tuple[str, ...] = get_args(ControllerKind)
+_TOP_KEYS = ("name", "robot", "seed", "trials", "walk", "controllers", "common", "levels", "margins")
+
+
+@dataclass(frozen=True)
+class Walk:
+    """The walk every trial replays: exactly one of a generated gait, a file, a database entry."""
+
+    gait: GaitParameters | None = None
+    file: Path | None = None
+    database: str | None = None
+    entry: str | None = None
+
+
+@dataclass(frozen=True)
+class Controller:
+    """One arm of the campaign: the open-loop replay, or a `jacomp.walking.WalkingCompensator`."""
+
+    name: str
+    kind: ControllerKind
+    feedback: Feedback | None = None
+    """The compensator's feedback law (None: its default)."""
+    gains: FeedbackGains | None = None
+    """None: the compensator's default gains."""
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A validated campaign."""
+
+    name: str
+    robot: str
+    """A built-in robot name, or the absolute path of a description file."""
+    seed: int
+    trials: int
+    """Trials per level."""
+    walk: Walk
+    controllers: tuple[Controller, ...]
+    levels: tuple[ErrorLevel, ...]
+    margins: Margins | None
+    source: Path
+    """The configuration file."""
+    document: Mapping[str, Any]
+    """The parsed TOML, as written (what a resumed run compares)."""
+
+    @property
+    def reference(self) -> Controller | None:
+        """The first open-loop controller: what the others are compared with."""
+        return next((c for c in self.controllers if c.kind == "open_loop"), None)
+
+    def controller(self, name: str) -> Controller:
+        return next(c for c in self.controllers if c.name == name)
+
+    def level(self, name: str) -> ErrorLevel:
+        return next(level for level in self.levels if level.name == name)
+
+
+def load_campaign(path: str | Path) -> Campaign:
+    """Read and validate a campaign file."""
+    path = Path(path)
+    return parse_campaign(path.read_text(), path=path)
+
+
+def parse_campaign(text: str, *, path: Path) -> Campaign:
+    """Validate the campaign ``text``; relative paths in it are relative to ``path``'s folder."""
+    where = str(path)
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(where, "", f"not valid TOML: {exc}") from None
+    top = Table(document, path=where)
+    top.check_keys(_TOP_KEYS)
+    folder = path.resolve().parent
+    robot = _robot(top, folder)
+    controllers = _controllers(top)
+    common_table = top.table("common")
+    common = ErrorLevel(name="common")
+    if common_table is not None:
+        common_table.check_keys(ERROR_KEYS)
+        common = parse_errors(common_table, name="common")
+    levels = _levels(top, common)
+    margins = _margins(top, common)
+    if not levels and margins is None:
+        raise top.error(None, "no [[levels]] and no [margins]: nothing to run")
+    return Campaign(
+        name=top.text("name", default=path.stem),
+        robot=robot,
+        seed=top.integer("seed", minimum=0),
+        trials=top.integer("trials", minimum=1) if levels else 0,
+        walk=_walk(top, folder, robot),
+        controllers=controllers,
+        levels=levels,
+        margins=margins,
+        source=path,
+        document=document,
+    )
+
+
+def _robot(top: Table, folder: Path) -> str:
+    name = top.text("robot")
+    if name.endswith(".toml"):
+        file = (folder / name).resolve()
+        if not file.is_file():
+            raise top.error("robot", f"no description file {file}")
+        return str(file)
+    robots = builtin_robots()
+    if name not in robots:
+        raise top.error("robot", f"unknown robot {name!r}; valid: {', '.join(robots)} or a description .toml")
+    return name
+
+
+def _walk(top: Table, folder: Path, robot: str) -> Walk:
+    table = top.table("walk")
+    if table is None:
+        raise top.error(None, "missing table [walk] (gait = {...}, file = ..., or database + entry)")
+    table.check_keys(("gait", "file", "database", "entry"))
+    sources = [k for k in ("gait", "file", "database") if k in table]
+    if len(sources) != 1:
+        raise table.error(
+            None, f"give exactly one of gait, file, database (got {', '.join(sources) or 'none'})"
+        )
+    if "entry" in table and "database" not in table:
+        raise table.error("entry", "only with database")
+    if "gait" in table:
+        gait = table.table("gait")
+        fields = [f.name for f in dataclasses.fields(GaitParameters)]
+        gait.check_keys(fields)
+        try:
+            return Walk(gait=GaitParameters(**gait.data))
+        except (InvalidParameter, TypeError) as exc:
+            raise gait.error(None, str(exc)) from None
+    if "file" in table:
+        file = (folder / table.text("file")).resolve()
+        if not file.is_file():
+            raise table.error("file", f"no trajectory file {file}")
+        return Walk(file=file)
+    name = table.text("database")
+    try:
+        database = open_database(folder / name if (folder / name).is_dir() else name)
+    except JacompError as exc:
+        raise table.error("database", str(exc)) from None
+    if robot in builtin_robots() and database.robot != robot:
+        raise table.error("database", f"its gaits are for {database.robot}, not {robot}")
+    return Walk(database=str(database.root), entry=table.text("entry", choices=database.names()))
+
+
+def _controllers(top: Table) -> tuple[Controller, ...]:
+    tables = top.tables("controllers")
+    if not tables:
+        raise top.error("controllers", "give at least one [[controllers]] (kind = open_loop or compensated)")
+    controllers: list[Controller] = []
+    for table in tables:
+        kind = table.text("kind", choices=CONTROLLER_KINDS)
+        table.check_keys(("name", "kind") if kind == "open_loop" else ("name", "kind", "feedback", "gains"))
+        name = table.text("name")
+        if any(c.name == name for c in controllers):
+            raise table.error("name", f"controller {name!r} is named twice")
+        feedback, gains = None, None
+        if kind == "compensated":
+            feedback = table.text("feedback", default=None, choices=FEEDBACKS)
+            gains_table = table.table("gains")
+            if gains_table is not None:
+                gains_table.check_keys([f.name for f in dataclasses.fields(FeedbackGains)])
+                values = {k: gains_table.number(k) for k in gains_table.data}
+                try:
+                    gains = FeedbackGains(**values)
+                except InvalidParameter as exc:
+                    raise gains_table.error(None, str(exc)) from None
+        controllers.append(Controller(name, kind, feedback, gains))
+    return tuple(controllers)
+
+
+def _levels(top: Table, common: ErrorLevel) -> tuple[ErrorLevel, ...]:
+    levels: list[ErrorLevel] = []
+    for table in top.tables("levels"):
+        name = table.text("name")
+        table = Table(table.data, path=table.path, key=f"levels[{name}]")
+        table.check_keys(("name", *ERROR_KEYS))
+        if any(level.name == name for level in levels):
+            raise table.error("name", f"level {name!r} is named twice")
+        levels.append(parse_errors(table, name=name).merged_over(common))
+    return tuple(levels)
+
+
+def _margins(top: Table, common: ErrorLevel) -> Margins | None:
+    table = top.table("margins")
+    if table is None:
+        return None
+    table.check_keys(("disturbance", "range", "seeds", "iterations", "errors"))
+    disturbance = table.text("disturbance", choices=DISTURBANCES)
+    low, high = table.numbers("range", 2)
+    if not 0.0 <= low < high:
+        raise table.error("range", f"expected [low, high] with 0 <= low < high, got {[low, high]}")
+    errors = table.table("errors") or Table({}, path=table.path, key=table.where("errors"))
+    errors.check_keys(ERROR_KEYS)
+    return Margins(
+        disturbance=disturbance,
+        low=low,
+        high=high,
+        seeds=table.integer("seeds", minimum=1),
+        iterations=table.integer("iterations", default=DEFAULT_ITERATIONS, minimum=1),
+        errors=parse_errors(errors, name="margins", open_size=disturbance).merged_over(common),
+    )
