@@ -385,6 +385,26 @@ def _cmd_db(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_trials(args: argparse.Namespace) -> int:
+    from .trials import run_campaign
+    from .trials.progress import ProgressLine
+    from .trials.report import text_table
+
+    run = run_campaign(
+        args.config,
+        args.output,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        serial=args.serial,
+        on_progress=ProgressLine(),
+    )
+    print("\n".join(text_table(run.summary)))
+    print(f"{run.ran} trials run in {run.wall:.1f} s, {run.reused} read from {run.files['trials']}")
+    for name in ("summary", "report"):
+        print(run.files[name])
+    return 0
+
+
 def _add_scara_options(parser: argparse.ArgumentParser) -> None:
     from .experiments.scara import ScaraSettings
 
@@ -551,6 +571,18 @@ def build_parser() -> argparse.ArgumentParser:
     stability.add_argument("--k", type=float, default=DEFAULT_K, help="SR weighting (default: %(default)s)")
     stability.add_argument("--gravity-compensation", action="store_true", help="the PD adds g(q) (eq. 11)")
     stability.set_defaults(func=_cmd_stability)
+
+    trials = sub.add_parser(
+        "trials", help="a robustness campaign: paired trials of seeded plant errors, on Dask (docs/trials.md)"
+    )
+    trials.add_argument("config", type=Path, help="campaign file (.toml)")
+    trials.add_argument("-o", "--output", type=Path, required=True, help="folder of results (resumable)")
+    trials.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
+    trials.add_argument(
+        "--workers", type=int, help="worker processes of the local cluster (default: one per core)"
+    )
+    trials.add_argument("--serial", action="store_true", help="run every trial in this process, without Dask")
+    trials.set_defaults(func=_cmd_trials)
 
     db = sub.add_parser("db", help="step databases: list, select, build")
     db_sub = db.add_subparsers(dest="action", required=True, metavar="ACTION")
