@@ -390,14 +390,18 @@ def _cmd_trials(args: argparse.Namespace) -> int:
     from .trials.progress import ProgressLine
     from .trials.report import text_table
 
-    run = run_campaign(
-        args.config,
-        args.output,
-        scheduler=args.scheduler,
-        workers=args.workers,
-        serial=args.serial,
-        on_progress=ProgressLine(),
-    )
+    try:
+        run = run_campaign(
+            args.config,
+            args.output,
+            scheduler=args.scheduler,
+            workers=args.workers,
+            serial=args.serial,
+            on_progress=ProgressLine(),
+        )
+    except KeyboardInterrupt:
+        print(f"\njacomp: interrupted; the same command resumes into {args.output}", file=sys.stderr)
+        return 130
     print("\n".join(text_table(run.summary)))
     print(f"{run.ran} trials run in {run.wall:.1f} s, {run.reused} read from {run.files['trials']}")
     for name in ("summary", "report"):

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import logging
 import os
+import signal
+import threading
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
@@ -213,14 +215,27 @@ def dask_executor(
         with Client(scheduler) as client:
             yield DaskExecutor(campaign, client)
         return
-    with (
-        LocalCluster(
+    with _workers_ignore_interrupts():
+        cluster = LocalCluster(
             n_workers=workers or cores(),
             threads_per_worker=1,
             processes=True,
             dashboard_address=None,
             silence_logs=logging.ERROR,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+        )
+    with cluster, Client(cluster) as client:
         yield DaskExecutor(campaign, client)
+
+
+@contextmanager
+def _workers_ignore_interrupts() -> Iterator[None]:
+    """Ctrl-C reaches every process of the terminal's group: let only this one handle it (the
+    worker processes inherit an ignored SIGINT and are shut down with the cluster)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
