@@ -38,6 +38,20 @@ MODULES = [
     "jacomp.analysis.lyapunov",
     "jacomp.analysis.stability",
     "jacomp.analysis.report",
+    "jacomp.trials",
+    "jacomp.trials.campaign",
+    "jacomp.trials.config",
+    "jacomp.trials.distributions",
+    "jacomp.trials.levels",
+    "jacomp.trials.execution",
+    "jacomp.trials.results",
+    "jacomp.trials.runner",
+    "jacomp.trials.margins",
+    "jacomp.trials.statistics",
+    "jacomp.trials.summary",
+    "jacomp.trials.figures",
+    "jacomp.trials.report",
+    "jacomp.trials.progress",
 ]
 
 
