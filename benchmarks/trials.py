@@ -1,0 +1,100 @@
+"""Throughput of robustness trials: trials per core-minute, and a closed-loop sample against an
+open-loop one on the same robot.
+
+    python benchmarks/trials.py [--trials N]
+
+For biped17 and Talos, 10-step walks: N paired trials (masses ±10 %) of each controller, open
+loop and the ZMP-feedback compensator, run one after the other in this process through the
+campaign's own trial runner (plant build, draw, playback), so one core; then the cost of one
+4 ms control sample, the compensated loop (sensors, estimator, compensator, servos, physics)
+against the open-loop replay (servos and physics) on the nominal plant, best of three runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from jacomp.sim import JointPD, MujocoPlant
+from jacomp.sim.playback import play
+from jacomp.sim.sensors import Sensors
+from jacomp.trials import TrialTask, parse_campaign, run_trial
+from jacomp.trials.runner import prepare
+from jacomp.walking import WalkingCompensator
+
+WALKS = {
+    "biped17": "{steps = 10, length = 0.06}",
+    "talos": "{steps = 10, length = 0.1, duration = 0.8, double_support = 0.2, clearance = 0.05}",
+}
+
+CAMPAIGN = """
+robot = "{robot}"
+seed = 1
+trials = {trials}
+[walk]
+gait = {walk}
+[[controllers]]
+name = "open-loop"
+kind = "open_loop"
+[[controllers]]
+name = "zmp"
+kind = "compensated"
+feedback = "zmp"
+[[levels]]
+name = "masses"
+mass_scale = {{uniform = [0.9, 1.1]}}
+"""
+
+
+def per_sample(robot, trajectory, *, compensated: bool) -> float:
+    """Best wall time of one control sample over three playbacks, s."""
+    best = float("inf")
+    for _ in range(3):
+        plant = MujocoPlant(robot)
+        walker = WalkingCompensator(robot, trajectory, feedback="zmp") if compensated else None
+        sensors = Sensors(plant, T=trajectory.period) if compensated else None
+        result = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker, sensors=sensors)
+        best = min(best, result.wall / len(result.log))
+    return best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=4, help="paired trials per robot (default: 4)")
+    args = parser.parse_args()
+    print(
+        f"{'robot':<8} {'trials':>6} {'trials/core-min':>15} {'open-loop trial':>15} {'compensated':>11} "
+        f"{'open sample':>11} {'closed sample':>13} {'closed/open':>11}"
+    )
+    for name, walk in WALKS.items():
+        text = CAMPAIGN.format(robot=name, trials=args.trials, walk=walk)
+        campaign = parse_campaign(text, path=Path(f"benchmark-{name}.toml"))
+        setup = prepare(campaign.robot, campaign.walk)  # once per worker in a campaign: not timed
+        walls: dict[str, list[float]] = {"open-loop": [], "zmp": []}
+        falls = dict.fromkeys(walls, 0)
+        for i in range(args.trials):
+            for controller in walls:
+                start = time.perf_counter()
+                record = run_trial(campaign, TrialTask("trial", "masses", i, controller))
+                walls[controller].append(time.perf_counter() - start)
+                falls[controller] += record.fell
+        total = sum(map(sum, walls.values()))
+        rate = 60.0 * sum(map(len, walls.values())) / total
+        mean = {k: sum(v) / len(v) for k, v in walls.items()}
+        open_sample = per_sample(setup.robot, setup.trajectory, compensated=False)
+        closed_sample = per_sample(setup.robot, setup.trajectory, compensated=True)
+        print(
+            f"{name:<8} {2 * args.trials:>6} {rate:>15.1f} {mean['open-loop']:>14.2f}s {mean['zmp']:>10.2f}s "
+            f"{open_sample * 1e6:>9.0f}µs {closed_sample * 1e6:>11.0f}µs {closed_sample / open_sample:>11.2f}"
+            f"  falls: open loop {falls['open-loop']}/{args.trials}, compensated {falls['zmp']}/{args.trials}"
+        )
+    print(
+        "trials/core-min: paired trials (half open loop, half compensated) per minute of one core; a "
+        "sample: one 4 ms\ncontrol period (the physics at 1 kHz inside it); closed/open: the issue aims "
+        "for at most 1.5. A trial that falls stops early, so falls make trials cheaper."
+    )
+
+
+if __name__ == "__main__":
+    main()
