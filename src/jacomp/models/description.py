@@ -29,6 +29,11 @@ A description is a small TOML file::
     K_D = 30.0                # N m s/rad
     armature = 0.0            # kg m², reflected rotor inertia per joint (optional)
 
+    [walking]                 # optional: walking-compensation defaults (jacomp.walking)
+    feedback = "com"          # the feedback law
+    learning_rate = 0.3       # any field of jacomp.walking.FeedbackGains
+    learning_rate_limit = 1.0 # measured safe limits (jacomp.walking.safety)
+
     [mounts]                  # optional, fixed base only: base rotations (roll, pitch, yaw)
     vertical = [1.5707963267948966, 0.0, 0.0]
 
@@ -144,6 +149,7 @@ def load_robot(name: str | Path, *, mount: str | None = None) -> Robot:
         source=urdf,
         sole_size=_sole_size(desc.get("soles"), path),
         control=_control(desc.get("control"), path),
+        walking=_walking(desc.get("walking", {}), path),
     )
 
 
@@ -158,6 +164,21 @@ def _control(control: dict | None, path: Path) -> ControlDefaults | None:
         raise RobotModelError(f"{path}: [control] needs K_P and K_D (and optionally armature)") from None
     if not all(math.isfinite(v) for v in values) or values.K_P <= 0 or values.K_D <= 0 or values.armature < 0:
         raise RobotModelError(f"{path}: [control] K_P, K_D must be positive, armature >= 0; got {values}")
+    return values
+
+
+def _walking(walking: dict, path: Path) -> dict[str, float | str]:
+    """``[walking]``: ``feedback`` (a name) and numbers; `jacomp.walking` checks the names."""
+    values: dict[str, float | str] = {}
+    for key, value in walking.items():
+        if key == "feedback":
+            if not isinstance(value, str):
+                raise RobotModelError(f"{path}: [walking] feedback must be a law's name, got {value!r}")
+            values[key] = value
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise RobotModelError(f"{path}: [walking] {key} must be a finite number, got {value!r}")
+        values[key] = float(value)
     return values
 
 

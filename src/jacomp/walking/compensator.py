@@ -31,7 +31,15 @@ from ..tasks import ComTask, Constraint, FrameTask
 from ..trajectory.files import Trajectory
 from ..trajectory.footsteps import SIDES
 from .estimator import RobotState, StateEstimator
-from .feedback import Feedback, FeedbackGains, FeedbackLaw, Reference
+from .feedback import (
+    Feedback,
+    FeedbackGains,
+    FeedbackLaw,
+    Phase,
+    Reference,
+    default_feedback,
+    warn_above_limits,
+)
 from .plan import WalkPlan
 
 __all__ = ["CONSTRAINT_GAIN", "WalkCorrection", "WalkingCompensator"]
@@ -69,7 +77,9 @@ class WalkingCompensator:
     """Compensates a walk of a floating-base biped from its estimated state.
 
     ``trajectory`` carries the plan columns of `jacomp.trajectory.gait.generate_gait`;
-    ``feedback`` names the CoM law (`jacomp.walking.feedback`); ``estimator`` turns
+    ``feedback`` names the CoM law (`jacomp.walking.feedback`) and ``gains`` its gains, both
+    by default from the robot description's ``[walking]`` (`FeedbackGains.for_robot`); a gain
+    above the description's measured safe limit warns (`GainWarning`). ``estimator`` turns
     measurements into states (`StateEstimator`, or `GroundTruth` for diagnosis).
     """
 
@@ -78,7 +88,7 @@ class WalkingCompensator:
         robot: Robot,
         trajectory: Trajectory,
         *,
-        feedback: Feedback = "zmp",
+        feedback: Feedback | None = None,
         gains: FeedbackGains | None = None,
         estimator: StateEstimator | None = None,
         inverse: Inverse | None = None,
@@ -86,7 +96,12 @@ class WalkingCompensator:
         self.robot = robot
         self.plan = WalkPlan.of(trajectory)
         self.T = self.plan.T
-        self.gains = FeedbackGains() if gains is None else gains
+        if gains is None:
+            gains = FeedbackGains.for_robot(robot)
+        else:
+            warn_above_limits(robot, gains)
+        self.gains = gains
+        feedback = default_feedback(robot) if feedback is None else feedback
         self.law = FeedbackLaw(feedback, self.gains, omega=self.plan.omega, T=self.T)
         self.estimator = StateEstimator(robot) if estimator is None else estimator
         self._soles = tuple(robot.frame(f"{side}_sole") for side in SIDES)
@@ -115,6 +130,8 @@ class WalkingCompensator:
         self._data = robot.model.createData()
         self._sole_ids = tuple(robot.frame_id(frame) for frame in self._soles)
         self._q_model = self._q0.copy()
+        lifted = np.flatnonzero(~self.plan.contact.all(axis=0))
+        self._first_step = int(lifted[0]) if lifted.size else len(self.plan)
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -149,7 +166,9 @@ class WalkingCompensator:
         dcm_plan = carry.point(plan.dcm(k))
         on_ground = [state.soles[i] for i in (0, 1) if plan.contact[i, k]]
         corners = np.vstack([sole_corners(self.robot, s)[:, :2] for s in on_ground])
+        phase = self._phase(stance, k)
         reference = self.law.reference(
+            phase,
             com_plan=com_plan,
             com_velocity_plan=carry.vector(plan.com_velocity[k, :2]),
             zmp_plan=zmp_plan,
@@ -158,10 +177,16 @@ class WalkingCompensator:
             zmp=state.zmp,
             support=corners,
         )
-        self._com_tasks[stance].set_target(reference.com, reference.com_velocity)
+        compensator = self._compensators[stance]
+        # the CoM task acts on the commanded posture, in the stance sole's frame: kinematics only,
+        # no loop through the servos, the ground and the IMU; the law's offset carries the feedback
+        shortfall = self._com_shortfall(stance, k, q_t + compensator.dq, state.soles[stance])
+        self._com_tasks[stance].set_target(
+            state.com[:2] + shortfall + reference.offset, reference.com_velocity
+        )
         error = self._relative_error(stance, q_t, self._compensators[stance].dq, state.soles[stance])
         self._constraints[stance].set_velocity(CONSTRAINT_GAIN * error)
-        correction = self._compensators[stance].step(q_t=q_t, v_t=v_t, q_a=state.q, v_a=state.v)
+        correction = compensator.step(q_t=q_t, v_t=v_t, q_a=state.q, v_a=state.v)
         dcm = state.com[:2] + state.com_velocity[:2] / plan.omega
         return WalkCorrection(
             correction.q_d,
@@ -190,6 +215,29 @@ class WalkingCompensator:
                 rotation @ pin.log3(planned.rotation @ commanded.rotation.T),
             ]
         )
+
+    def _phase(self, stance: int, k: int) -> Phase:
+        contact = self.plan.contact[:, k]
+        return Phase(stance, not contact[1 - stance], k >= self._first_step)
+
+    def _com_shortfall(
+        self, stance: int, k: int, q_joints: NDArray[np.float64], stance_sole: pin.SE3
+    ) -> NDArray[np.float64]:
+        """Planned minus commanded CoM (2,), both relative to their stance sole in its frame,
+        turned to world axes by the measured heading of the stance sole."""
+        model, data, q = self.robot.model, self._data, self._q_model
+        q[self.robot.idx_q] = q_joints
+        com = pin.centerOfMass(model, data, q, False)
+        sole = pin.updateFramePlacement(model, data, self._sole_ids[stance])
+        commanded = sole.rotation.T @ (com - sole.translation)
+        planned_sole = self.plan.soles[stance, k]
+        c, s = math.cos(planned_sole[3]), math.sin(planned_sole[3])
+        offset = self.plan.com[k, :2] - planned_sole[:2]
+        planned = np.array([c * offset[0] + s * offset[1], -s * offset[0] + c * offset[1]])
+        yaw = math.atan2(stance_sole.rotation[1, 0], stance_sole.rotation[0, 0])
+        c, s = math.cos(yaw), math.sin(yaw)
+        error = planned - commanded[:2]
+        return np.array([c * error[0] - s * error[1], s * error[0] + c * error[1]])
 
     def _relative_pose(self, stance: int, q_joints: NDArray[np.float64]) -> pin.SE3:
         model, data, q = self.robot.model, self._data, self._q_model
