@@ -209,15 +209,17 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 def _cmd_play(args: argparse.Namespace) -> int:
     from .models import load_robot
-    from .sim import JointPD, ModelErrors, MujocoPlant
+    from .sim import JointPD, MujocoPlant
     from .sim.playback import play
     from .trajectory.files import read_trajectory
 
     robot = load_robot(args.robot)
     trajectory = read_trajectory(args.trajectory, robot=robot, limits="warn")
-    plant = MujocoPlant(robot, errors=ModelErrors(mass_scale=args.mass_scale))
+    plant = MujocoPlant(robot, errors=_plant_errors(args, robot))
     pd = JointPD(robot, K_P=args.kp, K_D=args.kd)
-    result = play(robot, trajectory, pd, plant=plant, on_sample=Progress(f"{robot.name} playback"))
+    walker = _walker(args, robot, trajectory, plant)
+    label = f"{robot.name} {'compensated' if walker else 'playback'}"
+    result = play(robot, trajectory, pd, plant=plant, walker=walker, on_sample=Progress(label))
     state = "FELL" if result.fell else ("stayed up" if robot.floating_base else "played")
     where = ""
     if result.base_final is not None:
@@ -228,6 +230,12 @@ def _cmd_play(args: argparse.Namespace) -> int:
     )
     if args.log:
         print(result.log.write_csv(args.log))
+    if args.summary:
+        import json
+
+        from .atomic import write_atomic
+
+        print(write_atomic(args.summary, json.dumps(result.summary(), indent=2) + "\n"))
     if args.gif:
         from .sim.render import RenderingUnavailable, render_gif
 
@@ -243,6 +251,64 @@ def _cmd_play(args: argparse.Namespace) -> int:
         except RenderingUnavailable as exc:
             print(f"jacomp: no animation: {exc}", file=sys.stderr)
     return 1 if result.fell else 0
+
+
+def _plant_errors(args: argparse.Namespace, robot):
+    """The plant-only errors of ``jacomp play``: mass factor, torso payload, slope."""
+    import math
+
+    from .sim import ModelErrors, Payload, Slope
+
+    payload = None
+    if args.payload:
+        total = sum(inertia.mass for inertia in robot.model.inertias)
+        body = "torso" if "torso" in robot.frames else "base"
+        payload = Payload(args.payload * total, body)
+    slope = Slope(math.radians(args.slope), args.slope_direction) if args.slope else None
+    return ModelErrors(mass_scale=args.mass_scale, payload=payload, slope=slope)
+
+
+def _walker(args: argparse.Namespace, robot, trajectory, plant):
+    """The walking compensator of ``jacomp play --compensate``, or None."""
+    if args.compensate is None:
+        return None
+    from .walking import FeedbackGains, GroundTruth, WalkingCompensator
+
+    overrides = {
+        name: getattr(args, name)
+        for name in ("gain_p", "learning_rate", "lateral_learning_rate", "offset_limit", "posture_gain")
+        if getattr(args, name) is not None
+    }
+    estimator = GroundTruth(robot, plant) if args.ground_truth else None
+    gains = FeedbackGains.for_robot(robot, **overrides)
+    return WalkingCompensator(robot, trajectory, feedback=args.compensate, gains=gains, estimator=estimator)
+
+
+def _cmd_onset(args: argparse.Namespace) -> int:
+    from .models import load_robot
+    from .trajectory.files import read_trajectory
+    from .walking.safety import gain_onset
+
+    robot = load_robot(args.robot)
+    trajectory = read_trajectory(args.trajectory, robot=robot, limits="warn")
+    walk = lambda value, seed, fell: print(  # noqa: E731
+        f"  {args.gain} = {value:.4g}, walk {seed}: {'FELL' if fell else 'up'}", file=sys.stderr, flush=True
+    )
+    onset = gain_onset(
+        robot,
+        trajectory,
+        gain=args.gain,
+        upper=args.upper,
+        seeds=args.seeds,
+        iterations=args.iterations,
+        on_walk=walk,
+    )
+    beyond = f", a fall at {onset.unsafe:.4g}" if onset.unsafe is not None else " (the upper bound)"
+    print(
+        f"{robot.name}: {args.gain} safe up to {onset.safe:.4g}{beyond}; "
+        f"in the description: [walking] safe_{args.gain} = {onset.safe:.4g}"
+    )
+    return 0
 
 
 def _floats(text: str, name: str) -> list[float]:
@@ -527,9 +593,49 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("--kp", type=float, default=None, help="PD stiffness in N m/rad (default: the robot's)")
     play.add_argument("--kd", type=float, default=None, help="PD damping in N m s/rad (default: the robot's)")
     play.add_argument("--mass-scale", type=float, default=1.0, help="plant-only mass factor (default: 1)")
+    play.add_argument(
+        "--payload", type=float, default=0.0, help="plant-only torso payload, fraction of the total mass"
+    )
+    play.add_argument("--slope", type=float, default=0.0, help="floor slope in degrees (default: flat)")
+    play.add_argument(
+        "--slope-direction",
+        choices=("up", "down", "left", "right"),
+        default="up",
+        help="where the floor rises, seen from the start heading (default: up)",
+    )
+    from .walking import FEEDBACKS
+
+    play.add_argument(
+        "--compensate",
+        choices=FEEDBACKS,
+        help="walking compensation with this CoM feedback law (default: open loop); gains default "
+        "to the robot description's [walking]",
+    )
+    play.add_argument("--gain-p", type=float, help="Γ_P of the CoM task, 1/s")
+    play.add_argument("--learning-rate", type=float, help="forward step-to-step learning rate, 0..1")
+    play.add_argument("--lateral-learning-rate", type=float, help="sideways learning rate, 0..1")
+    play.add_argument("--offset-limit", type=float, help="largest CoM offset, m")
+    play.add_argument("--posture-gain", type=float, help="null-space return of Δq to zero, 1/s")
+    play.add_argument(
+        "--ground-truth",
+        action="store_true",
+        help="feed the simulator's state instead of the sensors (diagnosis)",
+    )
     play.add_argument("--log", type=Path, help="write the simulation log as CSV")
+    play.add_argument("--summary", type=Path, help="write the run's figures as JSON")
     play.add_argument("--gif", type=Path, help="render an animation (offscreen, OSMesa without a GPU)")
     play.set_defaults(func=_cmd_play)
+
+    onset = sub.add_parser(
+        "onset", help="the largest safe walking-compensation gain, by bisection in simulation"
+    )
+    onset.add_argument("robot")
+    onset.add_argument("trajectory", type=Path, help="a walk with its plan columns (jacomp gait)")
+    onset.add_argument("--gain", default="learning_rate", help="a FeedbackGains field (default: %(default)s)")
+    onset.add_argument("--upper", type=float, default=1.0, help="upper end of the search (default: 1)")
+    onset.add_argument("--seeds", type=int, default=4, help="nominal walks per value (default: 4)")
+    onset.add_argument("--iterations", type=int, default=5, help="bisection steps (default: 5)")
+    onset.set_defaults(func=_cmd_onset)
 
     from .analysis.conditioning import DEFAULT_GAMMA_BUDGET
     from .analysis.trajectory_analysis import DEFAULT_K_VALUES

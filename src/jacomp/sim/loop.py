@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import positive
+from ..atomic import replacing
 from ..compensator import DEFAULT_T, Compensator
 from ..errors import InvalidParameter, NonFiniteValue, ShapeMismatch
 from ..support import support_margin
@@ -75,7 +76,7 @@ class SimulationLog:
         """Write the log (or the named columns) as CSV with a header row."""
         path = Path(path)
         names = list(self.columns if names is None else names)
-        with path.open("w", newline="") as handle:
+        with replacing(path) as temporary, temporary.open("w", newline="") as handle:
             writer = csv.writer(handle)
             writer.writerow(names)
             writer.writerows(self.matrix(names).tolist())

@@ -16,8 +16,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
+from ..atomic import write_atomic
 from ..errors import CampaignMismatch, InvalidParameter
-from ._files import write_atomic
 from .config import Campaign, load_campaign
 from .execution import Progress, SerialExecutor, dask_executor, execute, pending_tasks
 from .figures import plot_fall_rates, plot_survival

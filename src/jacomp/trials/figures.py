@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ._files import replacing
+from ..atomic import replacing
 from .margins import UNITS, survival
 from .summary import CampaignSummary
 

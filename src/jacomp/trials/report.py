@@ -10,7 +10,7 @@ import html
 from collections.abc import Sequence
 from pathlib import Path
 
-from ._files import write_atomic
+from ..atomic import write_atomic
 from .margins import UNITS
 from .statistics import SIGNIFICANCE, ArmSummary
 from .summary import CampaignSummary

@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal, NamedTuple
 
+from ..atomic import write_atomic
 from ..errors import ResultsFormatError
-from ._files import write_atomic
 
 __all__ = ["RecordKey", "ResultsFile", "TrialKind", "TrialRecord", "TrialTask", "encode"]
 

@@ -1,20 +1,35 @@
 """Walking compensation: Jacobi Compensation of a precalculated walk from the robot's sensors."""
 
-from .compensator import WalkCorrection, WalkingCompensator
+from .compensator import CONSTRAINT_GAIN, WalkCorrection, WalkingCompensator
 from .estimator import GroundTruth, RobotState, StateEstimator
-from .feedback import FEEDBACKS, Feedback, FeedbackGains, FeedbackLaw, Reference
+from .feedback import (
+    DEFAULT_FEEDBACK,
+    FEEDBACKS,
+    Feedback,
+    FeedbackGains,
+    FeedbackLaw,
+    GainWarning,
+    Phase,
+    Reference,
+    default_feedback,
+)
 from .plan import WalkPlan
 
 __all__ = [
+    "CONSTRAINT_GAIN",
+    "DEFAULT_FEEDBACK",
     "FEEDBACKS",
     "Feedback",
     "FeedbackGains",
     "FeedbackLaw",
+    "GainWarning",
     "GroundTruth",
+    "Phase",
     "Reference",
     "RobotState",
     "StateEstimator",
     "WalkCorrection",
     "WalkPlan",
     "WalkingCompensator",
+    "default_feedback",
 ]

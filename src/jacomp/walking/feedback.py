@@ -177,11 +177,12 @@ def default_feedback(robot: Robot) -> Feedback:
     return feedback  # type: ignore[return-value]
 
 
-STANDING_TIME_CONSTANT = {"com": 0.5, "zmp": 1.5, "dcm": 1.5}
+STANDING_TIME_CONSTANT = {"com": 0.5, "zmp": 4.0, "dcm": 4.0}
 """Time constant of the disturbance estimate while standing before the first step, s. The ZMP
-laws' is slower: a CoM shift moves the ZMP the wrong way first (a zero at s = ω), which bounds
-the bandwidth of a ZMP loop to well below ω (about 4 s⁻¹ on these robots); 0.5 s made every
-nominal G1 walk fall."""
+laws' is slower: a CoM shift moves the ZMP the wrong way first (a zero at s = ω), and the whole
+robot rocking on its ankles is lightly damped; a ZMP loop at 1/0.5 s⁻¹ made every nominal G1
+walk fall and one at 1/1.5 s⁻¹ half of the nominal Talos walks (a growing 1.2 Hz pitch
+oscillation before the first step)."""
 
 
 class Reference(NamedTuple):

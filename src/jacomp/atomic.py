@@ -1,4 +1,4 @@
-"""Atomic file writes: a temporary file in the same folder, then `os.replace`."""
+"""Atomic file writes: a temporary file in the same folder, then `os.replace` (no half-written output)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,8 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+__all__ = ["replacing", "write_atomic"]
 
 
 @contextmanager

@@ -1,0 +1,318 @@
+"""The walking compensator: estimation, continuity, the swing constraint, the laws, the options."""
+
+import json
+import math
+import warnings
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import jacomp as jc
+from jacomp.cli import main
+from jacomp.sim import JointPD, ModelErrors, MujocoPlant, Slope
+from jacomp.sim.playback import play
+from jacomp.sim.sensors import SensorModel, Sensors
+from jacomp.trajectory.files import write_trajectory
+from jacomp.trajectory.footsteps import GaitParameters
+from jacomp.trajectory.gait import generate_gait
+from jacomp.walking import (
+    FEEDBACKS,
+    FeedbackGains,
+    GainWarning,
+    GroundTruth,
+    WalkingCompensator,
+    WalkPlan,
+)
+from jacomp.walking.safety import gain_onset
+
+WALKS = {
+    "biped17": GaitParameters(steps=3, length=0.06),
+    "talos": GaitParameters(steps=3, length=0.1, duration=0.8, double_support=0.2, clearance=0.05),
+    "g1": GaitParameters(steps=3, length=0.06),
+}
+
+
+@pytest.fixture(scope="module")
+def walks():
+    cache = {}
+
+    def walk(name):
+        if name not in cache:
+            robot = jc.load_robot(name)
+            cache[name] = robot, generate_gait(robot, WALKS[name]).trajectory
+        return cache[name]
+
+    return walk
+
+
+@pytest.fixture(scope="module")
+def biped_run(walks):
+    """A compensated biped17 walk (com law) with its log."""
+    robot, trajectory = walks("biped17")
+    walker = WalkingCompensator(robot, trajectory)
+    return robot, trajectory, walker, play(robot, trajectory, JointPD(robot), walker=walker)
+
+
+@pytest.mark.parametrize("name", sorted(WALKS))
+@pytest.mark.parametrize("feedback", FEEDBACKS)
+def test_compensated_nominal_walks_stay_up(walks, name, feedback):
+    robot, trajectory = walks(name)
+    result = play(
+        robot, trajectory, JointPD(robot), walker=WalkingCompensator(robot, trajectory, feedback=feedback)
+    )
+    assert not result.fell
+    assert result.com_error_max < 0.05  # m: the plant's true CoM stays near the plan
+    assert result.base_error_final < 0.06
+
+
+def test_estimated_base_and_zmp_follow_the_ground_truth(biped_run):
+    _, _, _, result = biped_run
+    log = result.log
+    base = np.column_stack([log[f"base_est_{a}"] - log[f"base_{a}"] for a in "xyz"])
+    assert np.abs(base).max() < 0.005  # m over the whole walk: leg odometry and the IMU
+    error = np.hypot(log["zmp_meas_x"] - log["zmp_x"], log["zmp_meas_y"] - log["zmp_y"])
+    measured = np.isfinite(error)
+    assert measured.mean() > 0.95
+    assert np.median(error[measured]) < 0.002  # m: the F/T sensors against the contact forces
+    assert np.percentile(error[measured], 95) < 0.005
+
+
+def test_estimator_state_against_the_plant_at_rest_and_on_a_slope(walks):
+    robot, trajectory = walks("biped17")
+    plant = MujocoPlant(robot, errors=ModelErrors(slope=Slope(math.radians(3), "left")))
+    plant.place(trajectory.configurations(robot)[0])
+    sensors = Sensors(plant, T=trajectory.period)
+    walker = WalkingCompensator(robot, trajectory)
+    walker.reset()
+    state = walker.estimator.update(sensors.read(), 0)
+    q_true, _ = plant.state()
+    R_true = pin.Quaternion(q_true[6], *q_true[3:6]).toRotationMatrix()
+    R_est = pin.Quaternion(state.q[6], *state.q[3:6]).toRotationMatrix()
+    assert np.linalg.norm(pin.log3(R_true.T @ R_est)) < 1e-6  # the IMU's attitude
+    np.testing.assert_allclose(state.q[robot.idx_q], q_true[robot.idx_q], atol=1e-12)
+
+
+def test_q_d_is_continuous_across_support_switches(biped_run):
+    robot, trajectory, _, result = biped_run
+    log = result.log
+    support = log["support"]
+    switches = np.flatnonzero(np.diff(support) != 0) + 1
+    assert len(switches) == WALKS["biped17"].steps - 1
+    q_d = log.matrix([f"{j}_d" for j in robot.joint_names])
+    q_t = trajectory.q[: len(q_d)]
+    jump = np.abs(np.diff(q_d - q_t, axis=0)).max(axis=1)  # change of Δq per sample, rad
+    assert jump[switches - 1].max() < 1e-3
+    assert jump.max() < 5e-3
+
+
+def test_the_other_sole_follows_its_planned_motion(biped_run):
+    robot, trajectory, _, result = biped_run
+    log, model = result.log, robot.model
+    data = model.createData()
+    ids = [robot.frame_id(robot.frame(f"{s}_sole")) for s in ("left", "right")]
+    q_plan = trajectory.configurations(robot)
+    worst = 0.0
+    for k in range(0, len(log), 10):
+        stance = int(log["support"][k])
+
+        def relative(q, stance=stance):
+            pin.framesForwardKinematics(model, data, q)
+            return data.oMf[ids[stance]].actInv(data.oMf[ids[1 - stance]]).translation
+
+        q_d = q_plan[k].copy()
+        q_d[robot.idx_q] = [log[f"{j}_d"][k] for j in robot.joint_names]
+        worst = max(worst, float(np.linalg.norm(relative(q_d) - relative(q_plan[k]))))
+    assert worst < 1e-3  # m: the correction moves the CoM, not the swing foot
+
+
+def test_the_com_law_moves_the_com_forward_uphill(walks):
+    """Sec. II: on a slope the CoM is shifted forward uphill by the compensation."""
+    robot, trajectory = walks("biped17")
+    slope = ModelErrors(slope=Slope(math.radians(3), "up"))
+    runs = {}
+    for name in ("open", "com"):
+        walker = WalkingCompensator(robot, trajectory, feedback="com") if name == "com" else None
+        runs[name] = play(
+            robot, trajectory, JointPD(robot), plant=MujocoPlant(robot, errors=slope), walker=walker
+        )
+    log = runs["com"].log
+    # the CoM relative to the stance sole, gravity-aligned: the plan's, within 5 mm on average
+    walking = log["t"] > 2.5
+    error = (log["com_est_x"] - log["com_plan_x"])[walking]
+    assert abs(error.mean()) < 0.005
+    assert log["offset_x"][walking].mean() > 0.015  # m: forward, about h sin 3° = 23 mm
+    assert runs["com"].com_error_max < runs["open"].com_error_max
+
+
+def test_posture_task_returns_dq_to_zero(walks):
+    robot, _trajectory = walks("biped17")
+    stack = jc.Compensator(
+        robot,
+        [jc.ComTask(robot, axes="xy")],
+        [jc.Constraint(jc.FrameTask(robot, "right_sole", axes="xyz", angular_axes="xyz"))],
+        support="left_sole",
+        posture_gain=2.0,
+    )
+    dq = np.zeros(robot.n_joints)
+    dq[robot.joint_names.index("left_elbow")] = 0.2  # the arms are free of both tasks
+    stack.reset(dq=dq)
+    q = robot.q0.copy()
+    for _ in range(250):  # 1 s at 4 ms: e^-2 ≈ 0.135
+        correction = stack.step(
+            q_t=robot.joints(robot.q0), v_t=np.zeros(robot.n_joints), q_a=q, v_a=np.zeros(robot.nv)
+        )
+    elbow = correction.dq[robot.joint_names.index("left_elbow")]
+    assert 0.2 * 0.10 < elbow < 0.2 * 0.17
+
+
+def test_walk_plan_needs_the_plan_columns(walks):
+    _robot, trajectory = walks("biped17")
+    bare = jc.trajectory.files.Trajectory(
+        t=trajectory.t, joint_names=trajectory.joint_names, q=trajectory.q, base=trajectory.base
+    )
+    with pytest.raises(jc.TrajectoryFormatError, match="plan_com_x"):
+        WalkPlan.of(bare)
+    plan = WalkPlan.of(trajectory)
+    assert len(plan.single_support_midpoints()) == WALKS["biped17"].steps
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"gain_p": 0.0}, "gain_p"),
+        ({"learning_rate": 1.5}, "learning_rate"),
+        ({"lateral_learning_rate": -0.1}, "lateral_learning_rate"),
+        ({"offset_limit": math.inf}, "offset_limit"),
+        ({"posture_gain": math.nan}, "posture_gain"),
+    ],
+)
+def test_bad_gains_are_refused(kwargs, match):
+    with pytest.raises(jc.InvalidParameter, match=match):
+        FeedbackGains(**kwargs)
+
+
+def test_bad_feedback_and_unknown_keys(walks):
+    robot, trajectory = walks("biped17")
+    with pytest.raises(jc.InvalidParameter, match="com, zmp, dcm"):
+        WalkingCompensator(robot, trajectory, feedback="lqr")
+    with pytest.raises(jc.InvalidParameter, match="unknown gains gain_x"):
+        FeedbackGains.for_robot(robot, gain_x=1.0)
+
+
+def test_a_gain_above_the_safe_limit_warns(walks, tmp_path):
+    robot, trajectory = walks("biped17")
+    limited = jc.Robot(
+        name=robot.name,
+        model=robot.model,
+        urdf_xml=robot.urdf_xml,
+        floating_base=True,
+        q0=robot.q0,
+        frames=robot.frames,
+        sole_size=robot.sole_size,
+        control=robot.control,
+        walking={**robot.walking, "safe_learning_rate": 0.5},
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        FeedbackGains.for_robot(limited, learning_rate=0.4)
+    with pytest.warns(GainWarning, match="above its measured safe limit 0.5"):
+        FeedbackGains.for_robot(limited, learning_rate=0.8)
+    with pytest.warns(GainWarning):
+        WalkingCompensator(limited, trajectory, gains=FeedbackGains(learning_rate=0.9))
+
+
+def test_unknown_walking_key_in_a_description(tmp_path):
+    source = jc.models.description._data_dir() / "biped17.toml"
+    text = source.read_text().replace('urdf = "biped17.urdf"', f'urdf = "{source.parent / "biped17.urdf"}"')
+    path = tmp_path / "biped.toml"
+    path.write_text(text + "\n[walking.extra]\n")
+    with pytest.raises(jc.RobotModelError, match=r"\[walking\] extra must be a finite number"):
+        jc.load_robot(path)
+    path.write_text(text.replace("offset_limit = 0.03", "offset_limit = 0.03\nbogus = 1.0"))
+    robot = jc.load_robot(path)
+    with pytest.raises(jc.RobotModelError, match="unknown \\[walking\\] key 'bogus'"):
+        FeedbackGains.for_robot(robot)
+
+
+def test_ground_truth_and_noisy_delayed_sensors_run(walks):
+    robot, trajectory = walks("biped17")
+    plant = MujocoPlant(robot)
+    truth = WalkingCompensator(robot, trajectory, estimator=GroundTruth(robot, plant))
+    assert not play(robot, trajectory, JointPD(robot), plant=plant, walker=truth).fell
+    plant = MujocoPlant(robot)
+    noisy = Sensors(
+        plant,
+        T=trajectory.period,
+        model=SensorModel(
+            encoder_noise=1e-4, gyro_noise=1e-3, force_noise=0.5, torque_noise=0.02, delay=0.004
+        ),
+        seed=3,
+    )
+    result = play(
+        robot,
+        trajectory,
+        JointPD(robot),
+        plant=plant,
+        walker=WalkingCompensator(robot, trajectory),
+        sensors=noisy,
+    )
+    assert not result.fell
+    with pytest.raises(jc.InvalidParameter, match="multiple of the sample period"):
+        Sensors(plant, T=trajectory.period, model=SensorModel(delay=0.003))
+
+
+def test_onset_by_bisection(walks):
+    robot, trajectory = walks("biped17")
+    onset = gain_onset(robot, trajectory, gain="learning_rate", upper=1.0, seeds=1, iterations=1)
+    assert onset.safe == 1.0 and onset.unsafe is None and onset.tested == ((1.0, 0, 1),)
+    with pytest.raises(jc.InvalidParameter, match="unknown gain"):
+        gain_onset(robot, trajectory, gain="k", upper=1.0)
+
+
+def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
+    _robot, trajectory = walks("biped17")
+    walk = write_trajectory(trajectory, tmp_path / "walk.csv")
+    summary, log = tmp_path / "summary.json", tmp_path / "log.csv"
+    code = main(
+        [
+            "play",
+            "biped17",
+            str(walk),
+            "--compensate",
+            "com",
+            "--slope",
+            "2",
+            "--summary",
+            str(summary),
+            "--log",
+            str(log),
+        ]
+    )
+    assert code == 0
+    figures = json.loads(summary.read_text())
+    assert figures["fell"] is False and figures["fall_time"] is None
+    for key in (
+        "worst_zmp_margin",
+        "median_zmp_margin",
+        "com_error_max",
+        "base_error_final",
+        "real_time_factor",
+    ):
+        assert isinstance(figures[key], float)
+    header = log.read_text().splitlines()[0].split(",")
+    for column in (
+        "com_plan_x",
+        "com_est_y",
+        "zmp_meas_x",
+        "zmp_plan_y",
+        "dcm_x",
+        "dcm_plan_y",
+        "support",
+        "condition",
+    ):
+        assert column in header
+    with pytest.raises(SystemExit):  # argparse: not one of the laws
+        main(["play", "biped17", str(walk), "--compensate", "lqr"])
+    assert main(["play", "biped17", str(walk), "--compensate", "com", "--learning-rate", "2"]) == 2
+    assert "learning_rate must be in [0, 1]" in capsys.readouterr().err
