@@ -220,7 +220,7 @@ def dask_executor(
             n_workers=workers or cores(),
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",  # a free port: another cluster may hold 8787
             silence_logs=logging.ERROR,
         )
     with cluster, Client(cluster) as client:
