@@ -24,6 +24,7 @@ from jacomp.walking import (
     WalkingCompensator,
     WalkPlan,
 )
+from jacomp.walking.applications import run_application
 from jacomp.walking.safety import gain_onset
 
 WALKS = {
@@ -316,3 +317,19 @@ def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
         main(["play", "biped17", str(walk), "--compensate", "lqr"])
     assert main(["play", "biped17", str(walk), "--compensate", "com", "--learning-rate", "2"]) == 2
     assert "learning_rate must be in [0, 1]" in capsys.readouterr().err
+
+
+def test_swing_leg_outward_clears_the_stance_foot(tmp_path):
+    """Sec. III's 'move swing leg outwards', on a walking robot whose soles are wider than modelled."""
+    result = run_application("swing-out", tmp_path)
+    assert result.open_loop.log["feet_touch"].sum() > 50  # samples with one foot on the other
+    assert result.compensated.log["feet_touch"].sum() == 0
+    assert not result.compensated.fell
+    assert {p.name for p in result.files} == {
+        "swing-out-open-loop.csv",
+        "swing-out-compensated.csv",
+        "swing-out.json",
+        "swing-out.png",
+    }
+    with pytest.raises(jc.InvalidParameter, match="payload, slope, swing-out"):
+        run_application("stairs", tmp_path)

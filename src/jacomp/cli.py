@@ -82,7 +82,9 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     print(f"jacomp demo: the three Scara experiments of Sec. III into {args.output}/")
     _run_scara(EXPERIMENTS, args)
     print("\nand a precalculated walk of the 17-DoF humanoid biped17, replayed in MuJoCo:")
-    return _demo_walk(args.output)
+    code = _demo_walk(args.output)
+    print("\nand Sec. III's 'move swing leg outwards' on that robot, walking (jacomp application swing-out):")
+    return max(code, _application("swing-out", args.output))
 
 
 def _demo_walk(out: Path) -> int:
@@ -282,6 +284,25 @@ def _walker(args: argparse.Namespace, robot, trajectory, plant):
     estimator = GroundTruth(robot, plant) if args.ground_truth else None
     gains = FeedbackGains.for_robot(robot, **overrides)
     return WalkingCompensator(robot, trajectory, feedback=args.compensate, gains=gains, estimator=estimator)
+
+
+def _cmd_application(args: argparse.Namespace) -> int:
+    return _application(args.name, args.output)
+
+
+def _application(name: str, output: Path) -> int:
+    from .walking.applications import run_application
+
+    result = run_application(name, output, on_sample=Progress(name))
+    for arm, run in (("open loop", result.open_loop), ("compensated", result.compensated)):
+        state = "FELL" if run.fell else "stayed up"
+        print(
+            f"{name:<10} {arm:<12} {state}; on a sole edge {100 * run.edge_fraction:.0f} % of the time, "
+            f"CoM at most {1e3 * run.com_error_max:.0f} mm from the plan"
+        )
+    for path in result.files:
+        print(f"{'':<10} {path}")
+    return 1 if result.compensated.fell else 0
 
 
 def _cmd_onset(args: argparse.Namespace) -> int:
@@ -625,6 +646,17 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("--summary", type=Path, help="write the run's figures as JSON")
     play.add_argument("--gif", type=Path, help="render an animation (offscreen, OSMesa without a GPU)")
     play.set_defaults(func=_cmd_play)
+
+    from .walking.applications import APPLICATIONS
+
+    application = sub.add_parser(
+        "application", help="Sec. II on a walking robot: payload, slope, swing leg outward (figures)"
+    )
+    application.add_argument("name", choices=APPLICATIONS)
+    application.add_argument(
+        "-o", "--output", type=Path, default=DEFAULT_OUT, help="output folder (default: %(default)s)"
+    )
+    application.set_defaults(func=_cmd_application)
 
     onset = sub.add_parser(
         "onset", help="the largest safe walking-compensation gain, by bisection in simulation"

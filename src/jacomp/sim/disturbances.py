@@ -109,7 +109,7 @@ class ModelErrors:
     ``robot.joint_names`` order, or a scalar for all: ``encoder_offset`` rad is added to what
     the encoders read (the servo then holds the joint that far off), ``servo_gain_scale``
     multiplies the servo's K_P and K_D, ``effort_scale`` the URDF effort limits (None: no
-    torque limit). ``pushes`` are external impulses.
+    torque limit). ``pushes`` are external impulses; ``sole_scale`` resizes the plant's soles.
     """
 
     mass_scale: float | Mapping[str, float] = 1.0
@@ -121,8 +121,12 @@ class ModelErrors:
     servo_gain_scale: float | tuple[float, ...] = 1.0
     effort_scale: float | None = 1.0
     pushes: tuple[Push, ...] = ()
+    sole_scale: float = 1.0
+    """Size factor of the plant's sole rectangles (feet wider or longer than the model's, e.g.
+    with pads)."""
 
     def __post_init__(self) -> None:
+        positive(self.sole_scale, "sole_scale")
         if isinstance(self.mass_scale, Mapping):
             for name, scale in self.mass_scale.items():
                 positive(scale, f"mass_scale[{name!r}]")

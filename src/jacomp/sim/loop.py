@@ -124,10 +124,11 @@ def simulate(
     ``frames`` are plant sites whose world positions are logged as ``<frame>_x``, ``_y``,
     ``_z``; a floating base adds ``base_x``, ``base_y``, ``base_z``. With ``contacts`` the
     floor's centre of pressure (the ZMP on flat ground) is logged as ``zmp_x``, ``zmp_y``, its
-    margin in the polygon of the soles in contact as ``zmp_margin`` (m) and the normal force as
-    ``contact_force`` (N). ``before_step(k)`` runs before sample k (to move targets or switch the
-    support); ``stop(plant)`` ends the run early when it returns True (e.g. a fall), and the log
-    then holds the samples so far. ``on_sample(k, N)`` is called after every sample (progress).
+    margin in the polygon of the soles in contact as ``zmp_margin`` (m), the normal force as
+    ``contact_force`` (N) and ``feet_touch`` (1 while one sole strikes the other).
+    ``before_step(k)`` runs before sample k (to move targets or switch the support);
+    ``stop(plant)`` ends the run early when it returns True (e.g. a fall), and the log then
+    holds the samples so far. ``on_sample(k, N)`` is called after every sample (progress).
 
     A floating base also logs the plant's true CoM, ``com_x``, ``com_y``, ``com_z``. A
     ``walker`` (`jacomp.walking.WalkingCompensator`, instead of ``compensator``) is fed from
@@ -175,6 +176,7 @@ def simulate(
     configurations = np.empty((n_samples, robot.nq))
     contact_log = np.full((n_samples, 4), np.nan)
     com_log = np.full((n_samples, 3), np.nan)
+    strikes = np.zeros(n_samples)
     walk_log = np.full((n_samples, len(_WALK_COLUMNS)), np.nan)
     time = np.empty(n_samples)
     done = n_samples
@@ -188,6 +190,7 @@ def simulate(
             frame_log[k, i] = plant.site_position(frame)
         if contacts:
             contact_log[k] = _contact_row(plant)
+            strikes[k] = plant.feet_touch()
         if robot.floating_base:
             com_log[k] = plant.centre_of_mass()
         if before_step is not None:
@@ -238,6 +241,7 @@ def simulate(
     if contacts:
         for i, name in enumerate(("zmp_x", "zmp_y", "zmp_margin", "contact_force")):
             columns[name] = contact_log[:, i]
+        columns["feet_touch"] = strikes
     if robot.floating_base:
         for a, axis in enumerate("xyz"):
             columns[f"com_{axis}"] = com_log[:, a]

@@ -43,6 +43,10 @@ class GroundContact(NamedTuple):
     """Roles (``left_sole``, ``right_sole``) of the soles in contact."""
 
 
+_SOLE_COLLISION = {"left_sole": (1, 2), "right_sole": (3, 0)}
+"""(contype, conaffinity) of the sole boxes; the floor is (0, 1). MuJoCo collides two geoms when
+one's contype shares a bit with the other's conaffinity."""
+
 DEFAULT_TIMESTEP = 0.001
 """Physics (and PD) period in seconds: 1 kHz, four PD steps per 4 ms compensator sample."""
 
@@ -208,14 +212,16 @@ class MujocoPlant:
         for geom in spec.geoms:  # robot geometry collides with the floor only (or not at all)
             geom.contype, geom.conaffinity = (0, 0) if soles_only else (1, 0)
         if soles_only:
-            length, width = self.robot.sole_size
+            length, width = (self.errors.sole_scale * s for s in self.robot.sole_size)
             for role in self._sole_roles:
                 body, placement = self._body_and_placement(spec, self.robot.frames[role])
                 box = body.add_geom(name=f"{role}_contact", type=mujoco.mjtGeom.mjGEOM_BOX)
                 box.size = [length / 2, width / 2, SOLE_THICKNESS / 2]
                 box.pos = placement.act(np.array([0.0, 0.0, SOLE_THICKNESS / 2]))
                 box.quat = _wxyz(placement.rotation)
-                box.contype, box.conaffinity = 1, 0
+                # both touch the floor (conaffinity 1) and each other (bit 2): a swing foot can
+                # strike the stance foot
+                box.contype, box.conaffinity = _SOLE_COLLISION[role]
                 box.friction = [self.errors.friction, 0.005, 0.0001]  # MuJoCo takes the larger of the pair
         spec.add_texture(
             name="grid",
@@ -303,6 +309,11 @@ class MujocoPlant:
         self._site_ids = {n: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, n) for n in self.site_names}
         self._floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         self._root = int(model.body_rootid[1])
+        self._sole_boxes = {
+            i
+            for role in self._sole_roles
+            if (i := mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{role}_contact")) >= 0
+        }
         self._sole_body = {
             int(model.site_bodyid[self._site_ids[robot.frames[role]]]): role for role in self._sole_roles
         }
@@ -445,6 +456,17 @@ class MujocoPlant:
                 soles.add(role)
         cop = moment / total if total > 0 else np.full(2, np.nan)
         return GroundContact(cop, total, frozenset(soles))
+
+    def feet_touch(self) -> bool:
+        """Whether the two sole boxes are in contact with each other (a foot strikes the other)."""
+        data, boxes = self.data, self._sole_boxes
+        if len(boxes) < 2:
+            return False
+        for i in range(data.ncon):
+            contact = data.contact[i]
+            if {contact.geom1, contact.geom2} == boxes:
+                return True
+        return False
 
     def centre_of_mass(self) -> NDArray[np.float64]:
         """The plant's true centre of mass in the world (3,), m (its masses, not the model's)."""

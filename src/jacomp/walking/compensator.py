@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from .._validation import non_negative
 from ..compensator import Compensator, Correction
 from ..inverses import Inverse, SRInverse
 from ..models.robot import Robot
@@ -81,6 +82,9 @@ class WalkingCompensator:
     by default from the robot description's ``[walking]`` (`FeedbackGains.for_robot`); a gain
     above the description's measured safe limit warns (`GainWarning`). ``estimator`` turns
     measurements into states (`StateEstimator`, or `GroundTruth` for diagnosis).
+    ``swing_outward`` (m) moves the swing leg outward (Sec. III): over the first step the other
+    sole's target relative to the stance sole moves that far outward, and every later step lands
+    that much wider than planned, so that a swing foot clears a stance foot it would strike.
     """
 
     def __init__(
@@ -92,8 +96,10 @@ class WalkingCompensator:
         gains: FeedbackGains | None = None,
         estimator: StateEstimator | None = None,
         inverse: Inverse | None = None,
+        swing_outward: float = 0.0,
     ) -> None:
         self.robot = robot
+        self.swing_outward = non_negative(swing_outward, "swing_outward (m)")
         self.plan = WalkPlan.of(trajectory)
         self.T = self.plan.T
         if gains is None:
@@ -132,6 +138,7 @@ class WalkingCompensator:
         self._q_model = self._q0.copy()
         lifted = np.flatnonzero(~self.plan.contact.all(axis=0))
         self._first_step = int(lifted[0]) if lifted.size else len(self.plan)
+        self._ramp, self._ramp_rate = _first_step_ramp(self.plan)
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -184,8 +191,11 @@ class WalkingCompensator:
         self._com_tasks[stance].set_target(
             state.com[:2] + shortfall + reference.offset, reference.com_velocity
         )
-        error = self._relative_error(stance, q_t, self._compensators[stance].dq, state.soles[stance])
-        self._constraints[stance].set_velocity(CONSTRAINT_GAIN * error)
+        outward, outward_rate = self._swing_outward(stance, k)
+        error = self._relative_error(stance, q_t, self._compensators[stance].dq, state.soles[stance], outward)
+        velocity = CONSTRAINT_GAIN * error
+        velocity[:3] += state.soles[stance].rotation @ outward_rate
+        self._constraints[stance].set_velocity(velocity)
         correction = compensator.step(q_t=q_t, v_t=v_t, q_a=state.q, v_a=state.v)
         dcm = state.com[:2] + state.com_velocity[:2] / plan.omega
         return WalkCorrection(
@@ -201,12 +211,26 @@ class WalkingCompensator:
             dcm_plan,
         )
 
+    def _swing_outward(self, stance: int, k: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The other sole's outward shift (3,) m and its rate (3,) m/s in the stance sole's frame:
+        ``swing_outward`` times a quintic ramp over the first single support, then held."""
+        if not self.swing_outward:
+            return np.zeros(3), np.zeros(3)
+        away = np.array([0.0, -1.0 if stance == 0 else 1.0, 0.0])  # from the stance sole to the other
+        return self.swing_outward * self._ramp[k] * away, self.swing_outward * self._ramp_rate[k] * away
+
     def _relative_error(
-        self, stance: int, q_t: NDArray[np.float64], dq: NDArray[np.float64], stance_sole: pin.SE3
+        self,
+        stance: int,
+        q_t: NDArray[np.float64],
+        dq: NDArray[np.float64],
+        stance_sole: pin.SE3,
+        outward: NDArray[np.float64],
     ) -> NDArray[np.float64]:
-        """Pose of the other sole relative to the stance sole at q_t minus at q_t + Δq (6,), in
-        world-aligned axes (position m, rotation vector rad)."""
+        """Pose of the other sole relative to the stance sole at q_t (shifted ``outward``) minus at
+        q_t + Δq (6,), in world-aligned axes (position m, rotation vector rad)."""
         planned = self._relative_pose(stance, q_t)
+        planned.translation = planned.translation + outward
         commanded = self._relative_pose(stance, q_t + dq)
         rotation = stance_sole.rotation
         return np.concatenate(
@@ -246,6 +270,28 @@ class WalkingCompensator:
         stance_sole = pin.updateFramePlacement(model, data, self._sole_ids[stance])
         other = pin.updateFramePlacement(model, data, self._sole_ids[1 - stance])
         return stance_sole.actInv(other)
+
+
+def _first_step_ramp(plan: WalkPlan) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """0 before the first lift-off, a quintic to 1 over the first single support, then 1; and
+    its rate, 1/s."""
+    n = len(plan)
+    single = np.flatnonzero(~plan.contact.all(axis=0))
+    ramp, rate = np.zeros(n), np.zeros(n)
+    if not single.size:
+        return ramp, rate
+    start = int(single[0])
+    end = (
+        start + int(np.argmax(plan.contact[:, start:].all(axis=0)))
+        if plan.contact[:, start:].all(axis=0).any()
+        else n
+    )
+    tau = (np.arange(start, end) - start) / max(end - start, 1)
+    duration = max(end - start, 1) * plan.T
+    ramp[start:end] = tau**3 * (10 - 15 * tau + 6 * tau**2)
+    rate[start:end] = 30 * tau**2 * (1 - tau) ** 2 / duration
+    ramp[end:] = 1.0
+    return ramp, rate
 
 
 class _Carry:

@@ -1,0 +1,127 @@
+"""The applications of Sec. II on a walking robot, open loop against compensated, as figures.
+
+- ``payload``: a load the model lacks (30 % of biped17's mass behind its torso). The ``zmp`` law
+  learns the CoM offset that brings the measured ZMP back onto the plan.
+- ``slope``: a flat-ground gait walked 5° uphill. The ``com`` law shifts the CoM forward uphill,
+  as Sec. II proposes, so that less of the step database has to be precalculated.
+- ``swing-out``: a narrow-stance gait (feet 8 cm apart) on a plant whose soles are 15 % wider
+  than the model's (pads): open loop, the swing foot strikes the stance foot; the compensator
+  moves the swing leg outward (Sec. III) by 1 cm.
+
+Each writes ``<name>.png``, ``<name>-open-loop.csv``, ``<name>-compensated.csv`` and
+``<name>.json`` (both summaries) into a folder.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Literal, NamedTuple, get_args
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..atomic import replacing, write_atomic
+from ..errors import InvalidParameter
+from ..models import load_robot
+from ..sim import JointPD, ModelErrors, MujocoPlant, Payload, Slope
+from ..sim.playback import Playback, play
+from ..trajectory.footsteps import GaitParameters
+from ..trajectory.gait import generate_gait
+from .compensator import WalkingCompensator
+
+__all__ = ["APPLICATIONS", "Application", "ApplicationResult", "run_application"]
+
+Application = Literal["payload", "slope", "swing-out"]
+APPLICATIONS: tuple[str, ...] = get_args(Application)
+
+_SETTINGS = {
+    "payload": dict(
+        gait=GaitParameters(steps=10, length=0.06),
+        errors=lambda mass: ModelErrors(payload=Payload(0.3 * mass, "torso", (-0.08, 0.0, 0.05))),
+        walker=dict(feedback="zmp"),
+    ),
+    "slope": dict(
+        gait=GaitParameters(steps=10, length=0.06),
+        errors=lambda mass: ModelErrors(slope=Slope(math.radians(5.0), "up")),
+        walker=dict(feedback="com"),
+    ),
+    "swing-out": dict(
+        gait=GaitParameters(steps=6, length=0.06, width=0.08),
+        errors=lambda mass: ModelErrors(sole_scale=1.15),
+        walker=dict(feedback="com", swing_outward=0.01),
+    ),
+}
+
+
+class ApplicationResult(NamedTuple):
+    name: str
+    open_loop: Playback
+    compensated: Playback
+    files: tuple[Path, ...]
+
+
+def run_application(
+    name: Application, output: str | Path, *, on_sample: Callable[[int, int], None] | None = None
+) -> ApplicationResult:
+    """Run application ``name`` on biped17, open loop and compensated on the same plant."""
+    if name not in APPLICATIONS:
+        raise InvalidParameter(f"unknown application {name!r}; choose one of {', '.join(APPLICATIONS)}")
+    settings = _SETTINGS[name]
+    out = Path(output)
+    out.mkdir(parents=True, exist_ok=True)
+    robot = load_robot("biped17")
+    trajectory = generate_gait(robot, settings["gait"]).trajectory
+    errors = settings["errors"](sum(inertia.mass for inertia in robot.model.inertias))
+    runs = {}
+    for arm in ("open-loop", "compensated"):
+        walker = WalkingCompensator(robot, trajectory, **settings["walker"]) if arm == "compensated" else None
+        plant = MujocoPlant(robot, errors=errors)
+        runs[arm] = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker, on_sample=on_sample)
+    files = [runs[arm].log.write_csv(out / f"{name}-{arm}.csv") for arm in runs]
+    summary = {arm: run.summary() for arm, run in runs.items()}
+    files.append(write_atomic(out / f"{name}.json", json.dumps(summary, indent=2) + "\n"))
+    files.append(_figure(name, runs, trajectory.plan, out / f"{name}.png"))
+    return ApplicationResult(name, runs["open-loop"], runs["compensated"], tuple(files))
+
+
+def _figure(name: str, runs: dict[str, Playback], plan, path: Path) -> Path:
+    figure = Figure(figsize=(9, 6.5), layout="constrained")
+    top, middle, bottom = figure.subplots(3, 1, sharex=True)
+    colours = {"open-loop": "tab:red", "compensated": "tab:blue"}
+    for arm, run in runs.items():
+        log = run.log
+        t = log["t"]
+        n = len(t)
+        label = f"{arm}{' (fell)' if run.fell else ''}, on a sole edge {100 * run.edge_fraction:.0f} %"
+        if name == "swing-out":
+            top.plot(t, log["feet_touch"], color=colours[arm], label=label)
+            top.set_ylabel("feet touch")
+        else:
+            error = log["zmp_x"] - plan["plan_zmp_x"][:n]
+            top.plot(t, 1e3 * error, color=colours[arm], lw=0.8, label=label)
+            top.set_ylabel("ZMP - plan, x (mm)")
+        middle.plot(t, 1e3 * log["zmp_margin"], color=colours[arm], lw=0.8)
+        com = np.hypot(log["com_x"] - plan["plan_com_x"][:n], log["com_y"] - plan["plan_com_y"][:n])
+        bottom.plot(t, 1e3 * com, color=colours[arm], lw=0.8)
+    compensated = runs["compensated"].log
+    if name != "swing-out":
+        bottom.plot(
+            compensated["t"], 1e3 * compensated["offset_x"], color="k", ls="--", label="learnt CoM offset, x"
+        )
+        bottom.legend(loc="upper left", fontsize=8)
+    middle.set_ylabel("ZMP margin (mm)")
+    bottom.set_ylabel("CoM - plan (mm)")
+    bottom.set_xlabel("t (s)")
+    top.legend(loc="upper left", fontsize=8)
+    titles = {
+        "payload": "biped17 with 30 % of its mass behind the torso, zmp law",
+        "slope": "biped17 walking a flat-ground gait 5° uphill, com law (Sec. II)",
+        "swing-out": "biped17, narrow stance, soles 15 % wider than modelled: swing leg 1 cm out (Sec. III)",
+    }
+    figure.suptitle(titles[name], fontsize=10)
+    with replacing(path) as temporary:
+        figure.savefig(temporary, format="png", dpi=110)
+    return path
