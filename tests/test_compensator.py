@@ -107,7 +107,8 @@ def test_sr_inverse_keeps_the_correction_bounded_for_an_unreachable_target(scara
     for inverse in (jc.SRInverse(k), jc.PseudoInverse()):
         foot = jc.FrameTask(scara, "foot", axes="xy", gain_p=gain, gain_d=0.0)
         foot.set_target([8.0, 0.0])
-        comp = jc.Compensator(scara, [foot], inverse=inverse)
+        # the raw method of Sec. V: no joint limits between the inverse and what is measured
+        comp = jc.Compensator(scara, [foot], inverse=inverse, limits=jc.JointLimits.unbounded(scara))
         q = scara.q0.copy()
         norms = []
         try:

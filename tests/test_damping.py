@@ -59,7 +59,8 @@ def test_policies_drive_the_compensator_and_stay_bounded_at_a_singularity(scara,
     for target, reachable in (([2.2, 0.0], True), ([8.0, 0.0], False)):
         foot = jc.FrameTask(scara, "foot", axes="xy", gain_p=2.0, gain_d=0.0)
         foot.set_target(target)
-        comp = jc.Compensator(scara, [foot], inverse=policy)
+        # the raw method at a singularity: no joint limits in the way (they are tested apart)
+        comp = jc.Compensator(scara, [foot], inverse=policy, limits=jc.JointLimits.unbounded(scara))
         q = scara.q0.copy()
         peak = 0.0
         for _ in range(1500):

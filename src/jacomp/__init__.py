@@ -21,6 +21,7 @@ from .errors import (
     InvalidGain,
     InvalidParameter,
     JacompError,
+    JointLimitExceeded,
     NonFiniteValue,
     ResultsFormatError,
     RobotModelError,
@@ -29,6 +30,7 @@ from .errors import (
     TrajectoryFormatError,
 )
 from .inverses import DEFAULT_K, PseudoInverse, SRInverse, pseudoinverse, sr_inverse
+from .limits import JointLimits
 from .models import Robot, builtin_robots, load_robot, load_urdf
 from .stack import TaskStack
 from .tasks import ComTask, Constraint, FrameTask, Task
@@ -50,6 +52,8 @@ __all__ = [
     "InvalidGain",
     "InvalidParameter",
     "JacompError",
+    "JointLimitExceeded",
+    "JointLimits",
     "NonFiniteValue",
     "PseudoInverse",
     "ResultsFormatError",

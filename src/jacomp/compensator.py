@@ -14,6 +14,7 @@ from ._validation import as_vector, non_negative, positive
 from .errors import JacompError, NonFiniteValue, ShapeMismatch
 from .inverses import Inverse, SRInverse
 from .limiter import LyapunovLimiter
+from .limits import JointLimits
 from .models.robot import Robot
 from .stack import TaskStack
 from .tasks import Constraint, Task
@@ -44,7 +45,7 @@ class Correction(NamedTuple):
     qdot_c_norm: float
     """‖q̇_c‖_2, rad/s."""
     scale: float = 1.0
-    """Factor the Lyapunov limiter applied to q̇_c (1 without a limiter)."""
+    """Factor applied to q̇_c by the Lyapunov limiter and the joint limits (1: none)."""
 
 
 class Compensator:
@@ -61,8 +62,10 @@ class Compensator:
     q̇_c = u + J^#(ẋ - J u) with u = -posture_gain Δq, so that over a long walk Δq stays bounded
     while the tasks and constraints are served first. ``limiter`` (a
     `jacomp.limiter.LyapunovLimiter`) scales q̇_c so that the Lyapunov bound of eq. (14) holds.
-    Inputs are checked before any state changes; NaN or Inf in any input or result raises
-    `NonFiniteValue` and leaves Δq unchanged.
+    ``limits`` (default: `jacomp.limits.JointLimits` of the robot, policy ``"scale"``) keeps
+    every command q_d, q̇_d within the URDF's position and velocity limits. Inputs are checked
+    before any state changes; NaN or Inf in any input or result raises `NonFiniteValue` and
+    leaves Δq unchanged.
     """
 
     def __init__(
@@ -76,9 +79,11 @@ class Compensator:
         support: str | None = None,
         limiter: LyapunovLimiter | None = None,
         posture_gain: float = 0.0,
+        limits: JointLimits | None = None,
     ) -> None:
         self.T = positive(T, "T (sample period, s)")
         self.posture_gain = non_negative(posture_gain, "posture_gain (1/s)")
+        self.limits = JointLimits(robot) if limits is None else limits
         self.robot = robot
         self.stack = TaskStack(robot, tasks, constraints, support=support)
         self.inverse: Inverse = SRInverse() if inverse is None else inverse
@@ -88,7 +93,6 @@ class Compensator:
         n = robot.n_joints
         self._n = n
         self._dq = np.zeros(n)
-        self._T_vector = np.full(n, self.T)  # (n,): array * array is cheaper than array * float
         # the inputs are copied into one buffer, so that one call tests them all
         self._inputs = np.zeros(2 * n + robot.nq + robot.nv)
         bounds = np.cumsum([0, n, n, robot.nq, robot.nv])
@@ -134,6 +138,9 @@ class Compensator:
 
     def step(self, *, q_t: ArrayLike, v_t: ArrayLike, q_a: ArrayLike, v_a: ArrayLike) -> Correction:
         """One sample: the command (q_d, q̇_d) for the precalculated and measured state."""
+        for name, value in zip(_INPUT_NAMES, (q_t, v_t, q_a, v_a)):
+            if np.iscomplexobj(value):
+                raise NonFiniteValue(f"{name}: complex values are not configurations or velocities")
         q_t, v_t = np.asarray(q_t, dtype=np.float64), np.asarray(v_t, dtype=np.float64)
         q_a, v_a = np.asarray(q_a, dtype=np.float64), np.asarray(v_a, dtype=np.float64)
         if (q_t.shape, v_t.shape, q_a.shape, v_a.shape) != self._input_shapes:  # one test for all
@@ -141,6 +148,7 @@ class Compensator:
         self._q_t[...], self._v_t[...], self._q_a[...], self._v_a[...] = q_t, v_t, q_a, v_a
         if not _all_finite(self._inputs):  # one test for all the inputs, in one buffer
             self._raise_non_finite()
+        self.limits.check_reference(self._q_t)
         stack = self.stack
         capturing = not stack.targets_ready
         try:
@@ -165,26 +173,36 @@ class Compensator:
         """q_d, v_d, Δq, q̇_c, the inverse's solution and the limiter's scale, from the inputs."""
         stack = self.stack
         stack.update(self._q_a, self._v_a)
-        if self.posture_gain:  # the posture task in the null space: u + J^#(rhs - J u)
-            posture = self._dq * -self.posture_gain
-            solution = self.inverse.solve(stack.J, stack.rhs - stack.J @ posture)
-            qdot_c = solution.qdot + posture
-        else:
-            solution = self.inverse.solve(stack.J, stack.rhs)
-            qdot_c = solution.qdot
+        solution, qdot_c = self._solve(stack.J)
+        limits = self.limits
+        if limits.policy == "scale":  # joints at a stop leave the solution, the others make up for them
+            blocked = limits.blocking(q_t=self._q_t, v_t=self._v_t, dq=self._dq, qdot_c=qdot_c, T=self.T)
+            if blocked.any() and not blocked.all():
+                jacobian = stack.J.copy()
+                jacobian[:, blocked] = 0.0
+                solution, qdot_c = self._solve(jacobian, frozen=blocked)
         scale = 1.0
         if self.limiter is not None:  # Sec. IV-B: alter the posture slowly enough for eq. (14)
             q_e = self._q_t + self._dq - self._q_a[self.robot.idx_q]
             qdot_a = self._v_a[self.robot.idx_v]
             scale = self.limiter.scale(qdot_c, q_e=q_e, qdot_a=qdot_a, qdot_ref=self._v_t)
             qdot_c = qdot_c * scale
-        dq = qdot_c * self._T_vector
-        dq += self._dq
-        q_d = self._q_t + dq
-        v_d = self._v_t + qdot_c
-        if not (_all_finite(q_d) and _all_finite(v_d)):
+        if not _all_finite(qdot_c):
             self._raise_non_finite()
-        return q_d, v_d, dq, qdot_c, solution, scale
+        limited = self.limits.apply(q_t=self._q_t, v_t=self._v_t, dq=self._dq, qdot_c=qdot_c, T=self.T)
+        return limited.q_d, limited.v_d, limited.dq, limited.qdot_c, solution, scale * limited.scale
+
+    def _solve(self, jacobian: NDArray[np.float64], frozen: NDArray[np.bool_] | None = None) -> tuple:
+        """The inverse's solution for the stack's rhs and q̇_c with the posture task (eq. 2/16)."""
+        rhs = self.stack.rhs
+        if not self.posture_gain:
+            solution = self.inverse.solve(jacobian, rhs)
+            return solution, solution.qdot
+        posture = self._dq * -self.posture_gain  # the posture task in the null space: u + J^#(rhs - J u)
+        if frozen is not None:
+            posture[frozen] = 0.0
+        solution = self.inverse.solve(jacobian, rhs - jacobian @ posture)
+        return solution, solution.qdot + posture
 
     def _raise_shape_mismatch(self, *inputs: NDArray[np.float64]) -> None:
         for name, array, out in zip(_INPUT_NAMES, inputs, self._input_buffers):
@@ -202,4 +220,5 @@ class Compensator:
 def _all_finite(array: NDArray[np.float64]) -> bool:
     """No NaN or Inf in ``array``: x·x is finite only if every x_i is, and one BLAS call is cheaper
     than np.isfinite(array).all(); when it is not (or overflows), np.isfinite decides."""
-    return math.isfinite(array.dot(array)) or bool(np.isfinite(array).all())
+    with np.errstate(over="ignore"):
+        return math.isfinite(array.dot(array)) or bool(np.isfinite(array).all())

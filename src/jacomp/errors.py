@@ -12,6 +12,7 @@ __all__ = [
     "InvalidGain",
     "InvalidParameter",
     "JacompError",
+    "JointLimitExceeded",
     "NonFiniteValue",
     "ResultsFormatError",
     "RobotModelError",
@@ -55,6 +56,18 @@ class InvalidParameter(JacompError, ValueError):
 
 class InvalidGain(InvalidParameter):
     """A gain that is not positive (Gamma_P, Gamma_D, K_P, K_D)."""
+
+
+class JointLimitExceeded(JacompError, ValueError):
+    """A command outside a joint's URDF limit (``jacomp.limits.JointLimits(policy="raise")``)."""
+
+    def __init__(self, joint: str, kind: str, value: float, limit: float) -> None:
+        self.joint, self.kind, self.value, self.limit = joint, kind, value, limit
+        unit = "rad" if kind == "position" else "rad/s"
+        super().__init__(
+            f"joint {joint!r}: the command's {kind} {value:.6g} {unit} is beyond its limit {limit:.6g} "
+            f"{unit}; nothing was sent and Δq is unchanged (policy 'scale' scales the correction instead)"
+        )
 
 
 class SingularJacobian(JacompError, ArithmeticError):

@@ -7,12 +7,11 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
-from scipy.spatial import ConvexHull
 
 from .errors import JacompError
 from .models.robot import Robot
 
-__all__ = ["polygon_margin", "sole_corners", "support_margin"]
+__all__ = ["convex_hull", "polygon_margin", "sole_corners", "support_margin"]
 
 
 def sole_corners(robot: Robot, placement: pin.SE3) -> NDArray[np.float64]:
@@ -27,10 +26,34 @@ def sole_corners(robot: Robot, placement: pin.SE3) -> NDArray[np.float64]:
 def polygon_margin(points: NDArray[np.float64], point: NDArray[np.float64]) -> float:
     """Signed distance (m) of ``point`` (2,) to the edge lines of the convex hull of ``points``.
 
-    Positive inside (the distance to the nearest edge), negative outside.
+    Positive inside (the distance to the nearest edge), negative outside. The hull is Andrew's
+    monotone chain: for the handful of sole corners it is much cheaper than Qhull, and this runs
+    at every logged sample.
     """
-    hull = ConvexHull(np.asarray(points)[:, :2])
-    return float(-np.max(hull.equations[:, :2] @ point + hull.equations[:, 2]))
+    hull = convex_hull(np.asarray(points, dtype=float)[:, :2])
+    edges = np.roll(hull, -1, axis=0) - hull
+    normals = np.column_stack([edges[:, 1], -edges[:, 0]]) / np.hypot(edges[:, 0], edges[:, 1])[:, None]
+    return float(-np.max(np.einsum("ij,ij->i", normals, np.asarray(point)[:2] - hull)))
+
+
+def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Vertices (k, 2) of the convex hull of ``points`` (n, 2), counter-clockwise; `JacompError`
+    when they span no area."""
+    ordered = sorted(map(tuple, points))
+    cross = lambda o, a, b: (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])  # noqa: E731
+
+    def chain(sequence):
+        result: list[tuple[float, float]] = []
+        for p in sequence:
+            while len(result) >= 2 and cross(result[-2], result[-1], p) <= 0:
+                result.pop()
+            result.append(p)
+        return result[:-1]
+
+    hull = chain(ordered) + chain(reversed(ordered))
+    if len(hull) < 3:
+        raise JacompError(f"the support points span no area: {np.asarray(points).tolist()}")
+    return np.array(hull)
 
 
 def support_margin(robot: Robot, soles: Iterable[pin.SE3], zmp: NDArray[np.float64]) -> float:
