@@ -31,7 +31,7 @@ def _drive(robot, compensator, steps):
 
 def test_commands_stay_within_position_and_velocity_limits(biped):
     com = jc.ComTask(biped, axes="xy", gain_p=20.0, gain_d=0.0)
-    com.set_target(biped.com(biped.q0)[:2] + [0.5, 0.0])  # far out of reach
+    com.set_target(biped.com(biped.q0)[:2] + np.array([0.5, 0.0]))  # far out of reach
     compensator = jc.Compensator(biped, [com], support="left_sole")
     limits = compensator.limits
     scales = []
@@ -50,10 +50,9 @@ def test_a_joint_at_its_stop_does_not_freeze_the_others(talos):
     """Talos's grippers sit on their upper limit in half_sitting; the CoM still moves."""
     com = jc.ComTask(talos, axes="xy", gain_p=5.0, gain_d=0.0)
     start = talos.com(talos.q0)
-    com.set_target(start[:2] + [0.0, 0.02])
+    com.set_target(start[:2] + np.array([0.0, 0.02]))
     compensator = jc.Compensator(talos, [com], support="left_sole_link")
-    for correction, q_a in _drive(talos, compensator, 250):
-        pass
+    *_, (correction, q_a) = _drive(talos, compensator, 250)
     moved = talos.com(q_a)[:2] - start[:2]
     assert moved[1] > 0.01
     grippers = [talos.joint_names.index(j) for j in ("gripper_left_joint", "gripper_right_joint")]
@@ -62,7 +61,7 @@ def test_a_joint_at_its_stop_does_not_freeze_the_others(talos):
 
 def test_raise_policy_refuses_and_leaves_the_state(biped):
     com = jc.ComTask(biped, axes="xy", gain_p=20.0, gain_d=0.0)
-    com.set_target(biped.com(biped.q0)[:2] + [0.5, 0.0])
+    com.set_target(biped.com(biped.q0)[:2] + np.array([0.5, 0.0]))
     compensator = jc.Compensator(
         biped, [com], support="left_sole", limits=jc.JointLimits(biped, policy="raise")
     )
