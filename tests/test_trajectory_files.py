@@ -137,9 +137,35 @@ def test_written_csv_layout(tmp_path, rng):
         "# my_key: kept: as is",
         "# empty:",
     ]
-    assert lines[6] == "t,a,b,c," + ",".join(BASE_COLUMNS) + ",plan_com_x,plan_support"
-    assert lines[7].startswith("0.25,0.1,0.3333333333333333,-0.0,")
-    assert len(lines) == 7 + len(trajectory)
+    assert lines[6] == f"# samples: {len(trajectory)}"
+    assert re.fullmatch(r"# sha256: [0-9a-f]{64}", lines[7])
+    assert lines[8] == "t,a,b,c," + ",".join(BASE_COLUMNS) + ",plan_com_x,plan_support"
+    assert lines[9].startswith("0.25,0.1,0.3333333333333333,-0.0,")
+    assert len(lines) == 9 + len(trajectory)
+
+
+def test_a_cut_or_edited_csv_is_refused_and_one_without_integrity_lines_is_read(tmp_path, rng):
+    trajectory = random_trajectory(rng)
+    text = write_trajectory(trajectory, tmp_path / "x.csv").read_text()
+    lines = text.splitlines()
+    cut = tmp_path / "cut.csv"
+    cut.write_text("\n".join(lines[:-3]) + "\n")  # head -n: cut at a row boundary
+    with pytest.raises(jc.TrajectoryFormatError, match=rf"says {len(trajectory)} samples but the file has"):
+        read_trajectory(cut)
+    edited = tmp_path / "edited.csv"
+    edited.write_text(text.replace(lines[9], lines[9].replace("0.25,", "0.2500001,", 1)))
+    with pytest.raises(jc.TrajectoryFormatError, match="sha256"):
+        read_trajectory(edited)
+    other = tmp_path / "other.csv"
+    other.write_text(
+        "\n".join(line for line in lines if not line.startswith(("# samples", "# sha256"))) + "\n"
+    )
+    back = read_trajectory(other)
+    assert np.array_equal(back.q, trajectory.q) and dict(back.metadata) == dict(trajectory.metadata)
+    with pytest.raises(jc.InvalidParameter, match="written by jacomp itself"):
+        Trajectory(
+            t=trajectory.t, joint_names=trajectory.joint_names, q=trajectory.q, metadata={"sha256": "0"}
+        )
 
 
 @pytest.mark.parametrize("name", ["x.txt", "x", "x.csv.gz"])

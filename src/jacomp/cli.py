@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -758,16 +760,57 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(Exception):
+    """SIGTERM, raised in the main thread so that outputs being written are left whole."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated
+
+
+def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
+    """No output may replace an input: compare the resolved paths of the command's files."""
+    inputs = [
+        getattr(args, name)
+        for name in ("trajectory", "config")
+        if isinstance(getattr(args, name, None), Path)
+    ]
+    outputs = [
+        (f"--{name}", getattr(args, name))
+        for name in ("log", "summary", "gif", "output")
+        if isinstance(getattr(args, name, None), Path)
+    ]
+    for source in inputs:
+        for option, target in outputs:
+            if target.resolve() == source.resolve():
+                raise JacompError(f"{option} {target} is the input {source}: choose another output file")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    previous = (
+        signal.signal(signal.SIGTERM, _terminate)
+        if threading.current_thread() is threading.main_thread()
+        else None
+    )
     try:
+        _refuse_overwriting_inputs(args)
         return args.func(args)
+    except KeyboardInterrupt:
+        print("\njacomp: interrupted; files being written were left as they were", file=sys.stderr)
+        return 130
+    except Terminated:
+        print("\njacomp: terminated; files being written were left as they were", file=sys.stderr)
+        return 143
     except JacompError as exc:
         print(f"jacomp: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:
         print(f"jacomp: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
         return 2
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

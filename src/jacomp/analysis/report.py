@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..atomic import replacing, save_figure, write_atomic
 from . import conditioning as cond
 from .trajectory_analysis import TrajectoryAnalysis
 
@@ -22,8 +23,7 @@ _K_COLORS = ("k", "tab:blue", "tab:green", "tab:orange", "tab:red", "tab:purple"
 
 
 def _save(fig: Figure, path: Path) -> Path:
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path, dpi=110)
 
 
 def _shade_support(ax, analysis: TrajectoryAnalysis) -> None:
@@ -136,7 +136,7 @@ def write_series(analysis: TrajectoryAnalysis, out: Path) -> tuple[Path, Path]:
         names.append("support")
         columns.append(analysis.support.astype(float))
     csv_path = out / "series.csv"
-    with csv_path.open("w", newline="") as handle:
+    with replacing(csv_path) as temporary, temporary.open("w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(names)
         writer.writerows(np.column_stack(columns).tolist())
@@ -159,7 +159,7 @@ def write_series(analysis: TrajectoryAnalysis, out: Path) -> tuple[Path, Path]:
         },
     }
     json_path = out / "summary.json"
-    json_path.write_text(json.dumps(_finite(summary), indent=2, allow_nan=False))
+    write_atomic(json_path, json.dumps(_finite(summary), indent=2, allow_nan=False))
     return csv_path, json_path
 
 
@@ -293,8 +293,9 @@ rows. Equations and figures refer to Wollherr &amp; Buss, Sec. IV–V.</p>{suppo
         json_path.name
     }</code>.</p>"""
     path = out / "report.html"
-    path.write_text(
+    write_atomic(
+        path,
         f"<!doctype html><html><head><meta charset='utf-8'><title>jacomp analysis</title>"
-        f"<style>{_CSS}</style></head><body>{body}</body></html>"
+        f"<style>{_CSS}</style></head><body>{body}</body></html>",
     )
     return path

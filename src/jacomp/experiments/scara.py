@@ -18,6 +18,7 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from ..analysis.lyapunov import lyapunov_series
+from ..atomic import save_figure
 from ..compensator import DEFAULT_T, Compensator
 from ..errors import JacompError
 from ..inverses import DEFAULT_K, SRInverse
@@ -243,7 +244,7 @@ def plot_posture(path: str | Path, *, plane: Plane = "horizontal") -> Path:
     ax.set_ylim(-0.4, 1.5)
     ax.grid(alpha=0.3)
     path = Path(path)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path, dpi=120)
     return path
 
 
@@ -290,7 +291,7 @@ def plot_experiment(result: ScaraResult, path: str | Path) -> Path:
         fontsize=9,
     )
     path = Path(path)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     return path
 
 

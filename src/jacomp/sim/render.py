@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..atomic import replacing
 from ..errors import JacompError
 from .plant import MujocoPlant
 
@@ -84,5 +85,14 @@ def render_gif(
         renderer.close()
     path = Path(path)
     duration_ms = round(1000.0 * stride * period)
-    images[0].save(path, save_all=True, append_images=images[1:], duration=duration_ms, loop=0, optimize=True)
+    with replacing(path) as temporary:
+        images[0].save(
+            temporary,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=duration_ms,
+            loop=0,
+            optimize=True,
+        )
     return path

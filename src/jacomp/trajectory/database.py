@@ -26,6 +26,7 @@ from dataclasses import asdict, dataclass
 from importlib import resources
 from pathlib import Path
 
+from ..atomic import write_atomic
 from ..errors import JacompError
 from ..models.robot import Robot
 from .files import Trajectory, read_trajectory, write_trajectory
@@ -185,5 +186,5 @@ def build_database(
         lines.append("[[gait]]")
         lines.extend(f"{key} = {_toml_value(value)}" for key, value in asdict(entry).items())
         lines.append("")
-    (root / INDEX).write_text("\n".join(lines))
+    write_atomic(root / INDEX, "\n".join(lines))
     return StepDatabase(root, robot.name, tuple(entries))

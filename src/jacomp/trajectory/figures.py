@@ -9,6 +9,7 @@ import pinocchio as pin
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
+from ..atomic import save_figure
 from ..models.robot import Robot
 from ..support import sole_corners
 from .files import Trajectory
@@ -63,7 +64,7 @@ def plot_footprints(
     ax.legend(fontsize=8, loc="best")
     ax.set_title(title or f"{robot.name}: footprints, ZMP and CoM (top view)", fontsize=10)
     path = Path(path)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     return path
 
 
@@ -96,5 +97,5 @@ def plot_joints(trajectory: Trajectory, path: str | Path, *, title: str = "") ->
     axes[-1].set_xlabel("t [s]")
     fig.suptitle(title or "joint trajectories", fontsize=10)
     path = Path(path)
-    fig.savefig(path, dpi=100)
+    save_figure(fig, path, dpi=100)
     return path

@@ -6,6 +6,7 @@ prismatic joints and the base position).
 
 from __future__ import annotations
 
+import hashlib
 import io
 import math
 import os
@@ -22,12 +23,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import non_negative, positive
+from ..atomic import write_atomic, write_atomic_bytes
 from ..errors import InvalidParameter, NonFiniteValue, ShapeMismatch, TrajectoryFormatError
 from ..models.robot import FLOATING_BASE_NQ, Robot
 
 __all__ = [
     "BASE_COLUMNS",
     "FORMAT_VERSION",
+    "INTEGRITY_KEYS",
     "METADATA_KEYS",
     "PLAN_PREFIX",
     "JointLimitWarning",
@@ -62,6 +65,10 @@ METADATA_KEYS: Mapping[str, str] = {
 
 LimitPolicy = Literal["error", "warn", "ignore"]
 """What `read_trajectory` does with joint values outside the model's position limits."""
+
+INTEGRITY_KEYS = ("samples", "sha256")
+"""Header lines a CSV file gets on writing, checked on reading when present: the number of data
+rows and the SHA-256 of their text (a file cut at a row boundary or edited is refused)."""
 
 _FORMAT_LINE = f"jacomp trajectory v{FORMAT_VERSION}"
 _FORMAT_RE = re.compile(r"jacomp trajectory v(\S+)")
@@ -321,7 +328,7 @@ def write_trajectory(trajectory: Trajectory, path: str | os.PathLike[str]) -> Pa
         raise InvalidParameter(f"expected a Trajectory, got {type(trajectory).__name__}")
     path = Path(path)
     if _file_kind(path) == "csv":
-        path.write_text(_csv_text(trajectory), encoding="utf-8", newline="\n")
+        write_atomic(path, _csv_text(trajectory))
     else:
         arrays: dict[str, NDArray] = {
             "format": np.array(_FORMAT_LINE),
@@ -333,9 +340,9 @@ def write_trajectory(trajectory: Trajectory, path: str | os.PathLike[str]) -> Pa
         if trajectory.base is not None:
             arrays["base"] = trajectory.base
         arrays.update(trajectory.plan)
-        buffer = io.BytesIO()  # the file is written in one go, never half
+        buffer = io.BytesIO()
         np.savez_compressed(buffer, **arrays)
-        path.write_bytes(buffer.getvalue())
+        write_atomic_bytes(path, buffer.getvalue())  # the old file or the whole new one, never half
     return path
 
 
@@ -399,6 +406,7 @@ def _parse_csv(path: Path, robot: Robot | None) -> tuple[_Table, _Layout]:
     layout: _Layout | None = None
     header_line = 0
     rows: list[list[float]] = []
+    raw_rows: list[str] = []
     lines: list[int] = []
     for number, raw in enumerate(text.split("\n"), start=1):
         line = raw.rstrip("\r")
@@ -432,10 +440,12 @@ def _parse_csv(path: Path, robot: Robot | None) -> tuple[_Table, _Layout]:
         if len(values) != len(cells) or not all(map(math.isfinite, values)):
             _raise_bad_cell(cells, header, name, number)
         rows.append(values)
+        raw_rows.append(line)
         lines.append(number)
     if header is None or layout is None:
         message = "the file has only comments, no header row" if text.strip() else "the file is empty"
         raise TrajectoryFormatError(name, message)
+    _check_integrity(name, metadata, metadata_lines, raw_rows)
     data = np.array(rows, dtype=np.float64).reshape(len(rows), len(header))
     table = _Table(name, header, data, lines, header_line, metadata, metadata_lines)
     return table, layout
@@ -461,7 +471,7 @@ def _parse_comment(
         raise TrajectoryFormatError(
             path, f"metadata key {key!r} repeats line {metadata_lines[key]}", line=number
         )
-    if (problem := _metadata_problem(key, value)) is not None:
+    if key not in INTEGRITY_KEYS and (problem := _metadata_problem(key, value)) is not None:
         raise TrajectoryFormatError(path, problem, line=number)
     metadata[key] = value
     metadata_lines[key] = number
@@ -699,6 +709,7 @@ def _limit_violation(
 
 
 def _csv_text(trajectory: Trajectory) -> str:
+    """The CSV file: format line, metadata, integrity lines (`INTEGRITY_KEYS`), header, rows."""
     header = ["t", *trajectory.joint_names]
     columns = [trajectory.t[:, None], trajectory.q]
     if trajectory.base is not None:
@@ -707,12 +718,34 @@ def _csv_text(trajectory: Trajectory) -> str:
     for name, values in trajectory.plan.items():
         header.append(name)
         columns.append(values[:, None])
+    # repr of a Python float is the shortest string that parses back to the same double
+    rows = [",".join(map(repr, row)) for row in np.hstack(columns).tolist()]
     lines = [f"# {_FORMAT_LINE}"]
     lines += [f"# {key}: {value}".rstrip() for key, value in trajectory.metadata.items()]
+    lines += [f"# samples: {len(rows)}", f"# sha256: {_checksum(rows)}"]
     lines.append(",".join(header))
-    # repr of a Python float is the shortest string that parses back to the same double
-    lines += [",".join(map(repr, row)) for row in np.hstack(columns).tolist()]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + rows) + "\n"
+
+
+def _checksum(rows: list[str]) -> str:
+    """SHA-256 of the data rows as written, one per line."""
+    return hashlib.sha256(("\n".join(rows) + "\n").encode("utf-8")).hexdigest()
+
+
+def _check_integrity(path: str, metadata: dict[str, str], lines: dict[str, int], rows: list[str]) -> None:
+    """A file cut at a row boundary, or edited, disagrees with its ``samples`` or ``sha256`` line."""
+    samples = metadata.pop("samples", None)
+    checksum = metadata.pop("sha256", None)
+    if samples is not None and samples != str(len(rows)):
+        raise TrajectoryFormatError(
+            path,
+            f"the header says {samples} samples but the file has {len(rows)}: it was cut or edited",
+            line=lines["samples"],
+        )
+    if checksum is not None and checksum != _checksum(rows):
+        raise TrajectoryFormatError(
+            path, "the data rows do not match the header's sha256: the file was changed", line=lines["sha256"]
+        )
 
 
 # --- shared checks ----------------------------------------------------------------------------
@@ -740,6 +773,8 @@ def _metadata_problem(key: object, value: object) -> str | None:
         return f"metadata {key!r}: expected a string value, got {type(value).__name__}"
     if "\n" in value or "\r" in value or value != value.strip():
         return f"metadata {key!r}: the value must be one line without leading or trailing whitespace"
+    if key in INTEGRITY_KEYS:
+        return f"metadata {key!r} is written by jacomp itself (the file's integrity); use another key"
     if key == "period":
         try:
             period = float(value)

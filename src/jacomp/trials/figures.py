@@ -7,17 +7,11 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..atomic import replacing
+from ..atomic import save_figure
 from .margins import UNITS, survival
 from .summary import CampaignSummary
 
 __all__ = ["plot_fall_rates", "plot_survival"]
-
-
-def _save(fig: Figure, path: Path) -> Path:
-    with replacing(path) as temporary:
-        fig.savefig(temporary, dpi=110)
-    return path
 
 
 def plot_fall_rates(summary: CampaignSummary, path: Path) -> Path:
@@ -44,7 +38,7 @@ def plot_fall_rates(summary: CampaignSummary, path: Path) -> Path:
     ax.legend(fontsize=8)
     trials = summary.campaign.trials
     ax.set_title(f"{summary.campaign.name}: fall rate per level ({trials} paired trials)", fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_survival(summary: CampaignSummary, path: Path) -> Path:
@@ -65,4 +59,4 @@ def plot_survival(summary: CampaignSummary, path: Path) -> Path:
         f"bisection)",
         fontsize=10,
     )
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -23,7 +23,7 @@ from typing import Literal, NamedTuple, get_args
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..atomic import replacing, write_atomic
+from ..atomic import save_figure, write_atomic
 from ..errors import InvalidParameter
 from ..models import load_robot
 from ..sim import JointPD, ModelErrors, MujocoPlant, Payload, Slope
@@ -122,6 +122,4 @@ def _figure(name: str, runs: dict[str, Playback], plan, path: Path) -> Path:
         "swing-out": "biped17, narrow stance, soles 15 % wider than modelled: swing leg 1 cm out (Sec. III)",
     }
     figure.suptitle(titles[name], fontsize=10)
-    with replacing(path) as temporary:
-        figure.savefig(temporary, format="png", dpi=110)
-    return path
+    return save_figure(figure, path, dpi=110)
