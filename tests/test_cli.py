@@ -30,10 +30,10 @@ def test_scara_options_reach_the_experiment(tmp_path, capsys):
 @pytest.mark.parametrize(
     "args, message",
     [
-        (["scara", "foot-out", "--k", "-1"], "k (SR-inverse weighting) must be"),
-        (["scara", "foot-out", "--T", "0"], "T (sample period, s) must be"),
-        (["scara", "foot-out", "--gamma-p", "0"], "must be positive"),
-        (["scara", "foot-out", "--kd", "-5"], "K_D must be positive"),
+        (["scara", "foot-out", "--k", "-1"], "argument --k: -1 is outside its valid range [0, 1e+06]"),
+        (["scara", "foot-out", "--T", "0"], "argument --T: 0 is outside its valid range (0, 1]"),
+        (["scara", "foot-out", "--gamma-p", "0"], "argument --gamma-p: 0 is outside its valid range (0,"),
+        (["scara", "foot-out", "--kd", "-5"], "argument --kd: -5 is outside its valid range (0,"),
     ],
 )
 def test_bad_input_is_a_one_line_error(tmp_path, capsys, args, message):
@@ -157,3 +157,31 @@ def test_scara_limiter_and_lyapunov_columns(tmp_path, capsys):
     header = (tmp_path / "foot-out.csv").read_text().splitlines()[0].split(",")
     assert header[-4:] == ["V", "V_dot", "V_dot_measured", "bound_violations"]
     assert "settled to 1 mm at 2." in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["scara", "foot-out", "--gamma-p", "1e300"],
+        ["scara", "foot-out", "--gamma-p", "nan"],
+        ["scara", "foot-out", "--duration", "1e9"],
+        ["check", "biped17", "walk.csv", "--tolerance", "-1"],
+        ["db", "select", "--length", "nan"],
+        ["gait", "biped17", "--steps", "0"],
+        ["gait", "biped17", "--turn", "90"],
+        ["play", "biped17", "walk.csv", "--learning-rate", "1.5"],
+        ["play", "biped17", "walk.csv", "--slope", "inf"],
+        ["trials", "x.toml", "-o", "out", "--workers", "0"],
+    ],
+)
+def test_out_of_range_options_are_refused_with_their_range(argv, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("jacomp: error: jacomp ") and err.count("\n") == 1
+    assert "valid range" in err or "finite" in err
+
+
+def test_gait_feet_that_would_overlap_are_refused(tmp_path, capsys):
+    assert main(["gait", "biped17", "--width", "0.05", "-o", str(tmp_path / "w.csv")]) == 2
+    assert "feet would overlap" in capsys.readouterr().err
+    assert not (tmp_path / "w.csv").exists()

@@ -313,10 +313,10 @@ def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
         "condition",
     ):
         assert column in header
-    with pytest.raises(SystemExit):  # argparse: not one of the laws
-        main(["play", "biped17", str(walk), "--compensate", "lqr"])
+    assert main(["play", "biped17", str(walk), "--compensate", "lqr"]) == 2
+    assert "invalid choice: 'lqr'" in capsys.readouterr().err
     assert main(["play", "biped17", str(walk), "--compensate", "com", "--learning-rate", "2"]) == 2
-    assert "learning_rate must be in [0, 1]" in capsys.readouterr().err
+    assert "--learning-rate: 2 is outside its valid range [0, 1]" in capsys.readouterr().err
 
 
 def test_swing_leg_outward_clears_the_stance_foot(tmp_path):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import signal
 import sys
 import threading
@@ -34,6 +35,31 @@ class Progress:
         end = "\n" if k >= n else ""
         bar = "#" * filled + "-" * (self.width - filled)
         print(f"\r{self.label} [{bar}] {percent:3d}%", end=end, file=sys.stderr, flush=True)
+
+
+def _number(low: float = -math.inf, high: float = math.inf, *, open_low: bool = False, integer: bool = False):
+    """An argparse type: a finite number in [low, high] ((low, high] with ``open_low``), so that
+    a bad option is refused with its valid range before anything runs."""
+
+    def parse(text: str) -> float | int:
+        try:
+            value = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected {'a whole' if integer else 'a'} number, got {text!r}"
+            ) from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+        below = value <= low if open_low else value < low
+        if below or value > high:
+            left = "(" if open_low else "["
+            raise argparse.ArgumentTypeError(f"{text} is outside its valid range {left}{low:g}, {high:g}]")
+        return value
+
+    return parse
+
+
+FRACTION = _number(0.0, 1.0)
 
 
 def _scara_settings(args: argparse.Namespace):
@@ -516,18 +542,36 @@ def _add_scara_options(parser: argparse.ArgumentParser) -> None:
         default="horizontal",
         help="plane of motion; vertical puts gravity in the plane (default: %(default)s)",
     )
-    parser.add_argument("--gamma-p", type=float, help=f"Γ_P in 1/s (default: {d.gamma_p:g})")
-    parser.add_argument("--gamma-d", type=float, help=f"Γ_D (default: {d.gamma_d:g})")
-    parser.add_argument("--kp", type=float, help=f"PD stiffness K_P in N m/rad (default: {d.K_P:g})")
-    parser.add_argument("--kd", type=float, help=f"PD damping K_D in N m s/rad (default: {d.K_D:g})")
-    parser.add_argument("--T", type=float, help=f"compensator sample period in s (default: {d.T:g})")
     parser.add_argument(
-        "--k", type=float, help=f"SR-inverse weighting k, 0 = pseudoinverse (default: {d.k:g})"
+        "--gamma-p", type=_number(0.0, 1e4, open_low=True), help=f"Γ_P in 1/s (default: {d.gamma_p:g})"
     )
-    parser.add_argument("--duration", type=float, help=f"simulated time in s (default: {d.duration:g})")
+    parser.add_argument("--gamma-d", type=_number(0.0, 1e3), help=f"Γ_D (default: {d.gamma_d:g})")
+    parser.add_argument(
+        "--kp",
+        type=_number(0.0, 1e7, open_low=True),
+        help=f"PD stiffness K_P in N m/rad (default: {d.K_P:g})",
+    )
+    parser.add_argument(
+        "--kd",
+        type=_number(0.0, 1e6, open_low=True),
+        help=f"PD damping K_D in N m s/rad (default: {d.K_D:g})",
+    )
+    parser.add_argument(
+        "--T",
+        type=_number(0.0, 1.0, open_low=True),
+        help=f"compensator sample period in s (default: {d.T:g})",
+    )
+    parser.add_argument(
+        "--k", type=_number(0.0, 1e6), help=f"SR-inverse weighting k, 0 = pseudoinverse (default: {d.k:g})"
+    )
+    parser.add_argument(
+        "--duration",
+        type=_number(0.0, 3600.0, open_low=True),
+        help=f"simulated time in s (default: {d.duration:g})",
+    )
     parser.add_argument(
         "--mass-scale",
-        type=float,
+        type=_number(0.0, 100.0, open_low=True),
         default=1.0,
         help="mass factor of the simulated links only, a model error (default: 1)",
     )
@@ -538,12 +582,21 @@ def _add_scara_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+class UsageError(Exception):
+    """A command line argparse refuses (unknown option, bad value): one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (``jacomp: error: ...``) instead of usage and exit."""
+
+    def error(self, message: str):  # type: ignore[override]
+        raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .experiments.scara import EXPERIMENTS
 
-    parser = argparse.ArgumentParser(
-        prog="jacomp", description="Jacobi Compensation of precalculated humanoid trajectories."
-    )
+    parser = _Parser(prog="jacomp", description="Jacobi Compensation of precalculated humanoid trajectories.")
     parser.add_argument("--version", action="version", version=f"jacomp {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -565,29 +618,48 @@ def build_parser() -> argparse.ArgumentParser:
     g = GaitParameters()
     gait = sub.add_parser("gait", help="generate a walk: ZMP preview control + whole-body IK, at 4 ms")
     gait.add_argument("robot", help="built-in robot name or description file (.toml)")
-    gait.add_argument("--steps", type=int, default=g.steps, help="number of steps (default: %(default)s)")
     gait.add_argument(
-        "--length", type=float, default=g.length, help="step length in m (default: %(default)s)"
+        "--steps",
+        type=_number(1, 1000, integer=True),
+        default=g.steps,
+        help="number of steps (default: %(default)s)",
     )
-    gait.add_argument("--width", type=float, default=None, help="feet distance in m (default: as in q0)")
     gait.add_argument(
-        "--duration", type=float, default=g.duration, help="step time in s (default: %(default)s)"
+        "--length", type=_number(0.0, 1.0), default=g.length, help="step length in m (default: %(default)s)"
+    )
+    gait.add_argument(
+        "--width",
+        type=_number(0.0, 2.0, open_low=True),
+        default=None,
+        help="feet distance in m (default: as in q0)",
+    )
+    gait.add_argument(
+        "--duration",
+        type=_number(0.0, 10.0, open_low=True),
+        default=g.duration,
+        help="step time in s (default: %(default)s)",
     )
     gait.add_argument(
         "--double-support",
-        type=float,
+        type=_number(0.0, 10.0, open_low=True),
         default=g.double_support,
         help="double-support time in s (default: %(default)s)",
     )
     gait.add_argument(
-        "--clearance", type=float, default=g.clearance, help="swing foot height in m (default: %(default)s)"
+        "--clearance",
+        type=_number(0.0, 0.5),
+        default=g.clearance,
+        help="swing foot height in m (default: %(default)s)",
     )
     gait.add_argument(
-        "--turn", type=float, default=0.0, help="heading change per step in degrees (default: 0)"
+        "--turn",
+        type=_number(-45.0, 45.0),
+        default=0.0,
+        help="heading change per step in degrees (default: 0)",
     )
     gait.add_argument(
         "--dynamics-filter",
-        type=int,
+        type=_number(0, 10, integer=True),
         default=DEFAULT_ITERATIONS,
         metavar="N",
         help="passes of Kajita's dynamics filter on the CoM, 0: none (default: %(default)s)",
@@ -607,19 +679,44 @@ def build_parser() -> argparse.ArgumentParser:
     )
     check.add_argument("robot")
     check.add_argument("trajectory", type=Path)
-    check.add_argument("--tolerance", type=float, default=1.0, help="kinematic tolerance in mm (default: 1)")
+    check.add_argument(
+        "--tolerance",
+        type=_number(0.0, 1000.0, open_low=True),
+        default=1.0,
+        help="kinematic tolerance in mm (default: 1)",
+    )
     check.set_defaults(func=_cmd_check)
 
     play = sub.add_parser("play", help="replay a trajectory in MuJoCo under joint PD control")
     play.add_argument("robot")
     play.add_argument("trajectory", type=Path)
-    play.add_argument("--kp", type=float, default=None, help="PD stiffness in N m/rad (default: the robot's)")
-    play.add_argument("--kd", type=float, default=None, help="PD damping in N m s/rad (default: the robot's)")
-    play.add_argument("--mass-scale", type=float, default=1.0, help="plant-only mass factor (default: 1)")
     play.add_argument(
-        "--payload", type=float, default=0.0, help="plant-only torso payload, fraction of the total mass"
+        "--kp",
+        type=_number(0.0, 1e7, open_low=True),
+        default=None,
+        help="PD stiffness in N m/rad (default: the robot's)",
     )
-    play.add_argument("--slope", type=float, default=0.0, help="floor slope in degrees (default: flat)")
+    play.add_argument(
+        "--kd",
+        type=_number(0.0, 1e6, open_low=True),
+        default=None,
+        help="PD damping in N m s/rad (default: the robot's)",
+    )
+    play.add_argument(
+        "--mass-scale",
+        type=_number(0.0, 100.0, open_low=True),
+        default=1.0,
+        help="plant-only mass factor (default: 1)",
+    )
+    play.add_argument(
+        "--payload",
+        type=_number(0.0, 5.0),
+        default=0.0,
+        help="plant-only torso payload, fraction of the total mass",
+    )
+    play.add_argument(
+        "--slope", type=_number(0.0, 29.9), default=0.0, help="floor slope in degrees (default: flat)"
+    )
     play.add_argument(
         "--slope-direction",
         choices=("up", "down", "left", "right"),
@@ -634,11 +731,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="walking compensation with this CoM feedback law (default: open loop); gains default "
         "to the robot description's [walking]",
     )
-    play.add_argument("--gain-p", type=float, help="Γ_P of the CoM task, 1/s")
-    play.add_argument("--learning-rate", type=float, help="forward step-to-step learning rate, 0..1")
-    play.add_argument("--lateral-learning-rate", type=float, help="sideways learning rate, 0..1")
-    play.add_argument("--offset-limit", type=float, help="largest CoM offset, m")
-    play.add_argument("--posture-gain", type=float, help="null-space return of Δq to zero, 1/s")
+    play.add_argument("--gain-p", type=_number(0.0, 1e3, open_low=True), help="Γ_P of the CoM task, 1/s")
+    play.add_argument("--learning-rate", type=FRACTION, help="forward step-to-step learning rate, 0..1")
+    play.add_argument("--lateral-learning-rate", type=FRACTION, help="sideways learning rate, 0..1")
+    play.add_argument("--offset-limit", type=_number(0.0, 0.5), help="largest CoM offset, m")
+    play.add_argument("--posture-gain", type=_number(0.0, 1e3), help="null-space return of Δq to zero, 1/s")
     play.add_argument(
         "--ground-truth",
         action="store_true",
@@ -666,9 +763,18 @@ def build_parser() -> argparse.ArgumentParser:
     onset.add_argument("robot")
     onset.add_argument("trajectory", type=Path, help="a walk with its plan columns (jacomp gait)")
     onset.add_argument("--gain", default="learning_rate", help="a FeedbackGains field (default: %(default)s)")
-    onset.add_argument("--upper", type=float, default=1.0, help="upper end of the search (default: 1)")
-    onset.add_argument("--seeds", type=int, default=4, help="nominal walks per value (default: 4)")
-    onset.add_argument("--iterations", type=int, default=5, help="bisection steps (default: 5)")
+    onset.add_argument(
+        "--upper",
+        type=_number(0.0, 1e3, open_low=True),
+        default=1.0,
+        help="upper end of the search (default: 1)",
+    )
+    onset.add_argument(
+        "--seeds", type=_number(1, 1000, integer=True), default=4, help="nominal walks per value (default: 4)"
+    )
+    onset.add_argument(
+        "--iterations", type=_number(1, 50, integer=True), default=5, help="bisection steps (default: 5)"
+    )
     onset.set_defaults(func=_cmd_onset)
 
     from .analysis.conditioning import DEFAULT_GAMMA_BUDGET
@@ -695,11 +801,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     analyze.add_argument(
         "--gamma-budget",
-        type=float,
+        type=_number(0.0, 1e6, open_low=True),
         default=DEFAULT_GAMMA_BUDGET,
         help="accuracy budget of the k rule, Γ on 95%% of the samples (default: %(default)s)",
     )
-    analyze.add_argument("--period", type=float, help="resample the trajectory to this period in s first")
+    analyze.add_argument(
+        "--period",
+        type=_number(0.0, 1.0, open_low=True),
+        help="resample the trajectory to this period in s first",
+    )
     analyze.add_argument(
         "-o", "--output", type=Path, default=Path("report"), help="folder (default: %(default)s)"
     )
@@ -718,14 +828,34 @@ def build_parser() -> argparse.ArgumentParser:
     stability.add_argument("--constraints", default="", help="held points, e.g. 'foot:xy'")
     stability.add_argument("--q", help="joint angles in rad, comma-separated (default: the posture q0)")
     stability.add_argument("--mount", help="a mount of the description, e.g. vertical for scara4")
-    stability.add_argument("--kp", type=float, help=f"K_P (default: the robot's, else {DEFAULT_K_P:g})")
-    stability.add_argument("--kd", type=float, help=f"K_D (default: the robot's, else {DEFAULT_K_D:g})")
-    stability.add_argument("--gamma-p", type=float, default=DEFAULT_GAIN_P, help="Γ_P (default: %(default)s)")
-    stability.add_argument("--gamma-d", type=float, default=DEFAULT_GAIN_D, help="Γ_D (default: %(default)s)")
     stability.add_argument(
-        "--T", type=float, default=DEFAULT_T, help="sample period in s (default: %(default)s)"
+        "--kp",
+        type=_number(0.0, 1e7, open_low=True),
+        help=f"K_P (default: the robot's, else {DEFAULT_K_P:g})",
     )
-    stability.add_argument("--k", type=float, default=DEFAULT_K, help="SR weighting (default: %(default)s)")
+    stability.add_argument(
+        "--kd",
+        type=_number(0.0, 1e6, open_low=True),
+        help=f"K_D (default: the robot's, else {DEFAULT_K_D:g})",
+    )
+    stability.add_argument(
+        "--gamma-p",
+        type=_number(0.0, 1e4, open_low=True),
+        default=DEFAULT_GAIN_P,
+        help="Γ_P (default: %(default)s)",
+    )
+    stability.add_argument(
+        "--gamma-d", type=_number(0.0, 1e3), default=DEFAULT_GAIN_D, help="Γ_D (default: %(default)s)"
+    )
+    stability.add_argument(
+        "--T",
+        type=_number(0.0, 1.0, open_low=True),
+        default=DEFAULT_T,
+        help="sample period in s (default: %(default)s)",
+    )
+    stability.add_argument(
+        "--k", type=_number(0.0, 1e6), default=DEFAULT_K, help="SR weighting (default: %(default)s)"
+    )
     stability.add_argument("--gravity-compensation", action="store_true", help="the PD adds g(q) (eq. 11)")
     stability.set_defaults(func=_cmd_stability)
 
@@ -736,7 +866,9 @@ def build_parser() -> argparse.ArgumentParser:
     trials.add_argument("-o", "--output", type=Path, required=True, help="folder of results (resumable)")
     trials.add_argument("--scheduler", help="address of a running Dask scheduler (default: a local cluster)")
     trials.add_argument(
-        "--workers", type=int, help="worker processes of the local cluster (default: one per core)"
+        "--workers",
+        type=_number(1, 256, integer=True),
+        help="worker processes of the local cluster (default: one per core)",
     )
     trials.add_argument("--serial", action="store_true", help="run every trial in this process, without Dask")
     trials.set_defaults(func=_cmd_trials)
@@ -749,9 +881,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     db_select = db_sub.add_parser("select", help="the gait nearest to the given criteria")
     db_select.add_argument("database", nargs="?", default="biped17")
-    db_select.add_argument("--length", type=float, help="step length in m")
-    db_select.add_argument("--width", type=float, help="feet distance in m")
-    db_select.add_argument("--turn", type=float, help="heading change per step in degrees")
+    db_select.add_argument("--length", type=_number(0.0, 1.0), help="step length in m")
+    db_select.add_argument("--width", type=_number(0.0, 2.0, open_low=True), help="feet distance in m")
+    db_select.add_argument("--turn", type=_number(-45.0, 45.0), help="heading change per step in degrees")
     db_select.add_argument("-o", "--output", type=Path, help="copy the selected trajectory to this file")
     db_build = db_sub.add_parser("build", help="generate the default set of gaits into a folder")
     db_build.add_argument("robot")
@@ -787,7 +919,11 @@ def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except UsageError as exc:
+        print(f"jacomp: error: {exc}", file=sys.stderr)
+        return 2
     previous = (
         signal.signal(signal.SIGTERM, _terminate)
         if threading.current_thread() is threading.main_thread()

@@ -128,6 +128,11 @@ def generate_gait(
             f"dynamics_filter must be a whole number of passes >= 0, got {dynamics_filter!r}"
         )
     footplan = plan_footsteps(parameters, left=_footprint(robot, "left"), right=_footprint(robot, "right"))
+    if robot.sole_size is not None and footplan.width <= robot.sole_size[1]:
+        raise InvalidParameter(
+            f"width {footplan.width:.4g} m: {robot.name}'s soles are {robot.sole_size[1]:.4g} m wide, so "
+            "the feet would overlap; give a width above that"
+        )
     samples = sample_plan(footplan, T)
     com0 = robot.com(robot.q0)
     ground = min(robot.frame_placement(robot.q0, robot.frame(f"{s}_sole")).translation[2] for s in SIDES)
