@@ -107,3 +107,55 @@ def test_configuration_round_trip(talos):
     np.testing.assert_allclose(q[:7], talos.q0[:7])
     with pytest.raises(jc.ShapeMismatch, match="expected 32"):
         talos.configuration(np.zeros(31))
+
+
+def _inertial(mass: str, ixx: str = "0.1", iyy: str = "0.1", izz: str = "0.1") -> str:
+    inertia = f'<inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{izz}"/>'
+    return f'<inertial><mass value="{mass}"/>{inertia}</inertial>'
+
+
+UNIT = _inertial("1")
+
+
+def _two_links(inertial: str, joint_name: str = "j", link_name: str = "b") -> str:
+    return f"""<robot name="r">
+  <link name="a">{UNIT}</link>
+  <link name="{link_name}">{inertial}</link>
+  <joint name="{joint_name}" type="revolute"><parent link="a"/><child link="{link_name}"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>"""
+
+
+@pytest.mark.parametrize(
+    ("inertial", "message"),
+    [
+        ('<inertial><mass value="heavy"/></inertial>', "value='heavy' is not a number"),
+        ('<inertial><mass value="nan"/></inertial>', "is not finite"),
+        ('<inertial><mass value="-1"/></inertial>', "negative mass"),
+        (_inertial("1", ixx="-1"), "negative principal moment"),
+        (_inertial("0", "1", "1", "1"), "no mass but an inertia"),
+    ],
+)
+def test_impossible_physics_is_refused(inertial, message):
+    with pytest.raises(jc.RobotModelError, match=message):
+        load_urdf_string(_two_links(inertial))
+
+
+def test_doubtful_inertia_warns_and_massless_frames_are_allowed():
+    triangle = _inertial("1", "0.01", "0.01", "1")
+    with pytest.warns(jc.models.robot.ModelWarning, match="triangle inequality"):
+        load_urdf_string(_two_links(triangle))
+    load_urdf_string(
+        _two_links(
+            '<inertial><mass value="0"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>'
+        )
+    )
+
+
+def test_duplicate_names_and_a_name_shared_by_a_link_and_a_joint():
+    text = _two_links("").replace('<link name="b"></link>', '<link name="b"></link><link name="b"></link>')
+    with pytest.raises(jc.RobotModelError, match="link names used twice: b"):
+        load_urdf_string(text)
+    robot = load_urdf_string(_two_links(UNIT, joint_name="b"))
+    with pytest.raises(jc.RobotModelError, match=r"'b' is shared by 2 frames: 'b' \(joint\), 'b' \(body\)"):
+        jc.FrameTask(robot, "b")

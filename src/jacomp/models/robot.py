@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -103,10 +105,22 @@ class Robot:
         return tuple(dict.fromkeys(f.name for f in self.model.frames))
 
     def frame_id(self, name: str) -> int:
-        """Pinocchio index of frame ``name``; `FrameNotFound` lists the valid names."""
+        """Pinocchio index of frame ``name``; `FrameNotFound` lists the valid names, and a name
+        that a link and a joint share (ANYmal's URDF) is a `RobotModelError` naming both."""
         if not isinstance(name, str) or not self.model.existFrame(name):
             raise FrameNotFound(str(name), self.frame_names, robot=self.name)
+        matches = [frame for frame in self.model.frames if frame.name == name]
+        if len(matches) > 1:
+            kinds = ", ".join(f"{name!r} ({frame.type.name.lower()})" for frame in matches)
+            raise RobotModelError(
+                f"{self.robot_name_or_file}: the frame name {name!r} is shared by {len(matches)} frames: "
+                f"{kinds}; rename the link or the joint in the URDF to use it"
+            )
         return self.model.getFrameId(name)
+
+    @property
+    def robot_name_or_file(self) -> str:
+        return str(self.source) if self.source is not None else self.name
 
     def frame(self, role: str) -> str:
         """The frame that plays ``role`` (e.g. ``"left_sole"``) in this robot's description."""
@@ -151,6 +165,92 @@ class Robot:
         return pin.centerOfMass(self.model, data, as_vector(q, self.nq, "q")).copy()
 
 
+class ModelWarning(UserWarning):
+    """A URDF that loads but whose physics is doubtful (a massive link with a degenerate inertia)."""
+
+
+INERTIA_TOLERANCE = 1e-9
+"""Relative tolerance (of the inertia's trace) of the positive-definiteness and triangle checks."""
+
+
+def check_physics(root: ET.Element, where: str) -> None:
+    """Refuse a URDF whose numbers do not parse or are impossible; warn about doubtful inertias.
+
+    Rules: link and joint names are unique; every ``<mass>`` and ``<inertia>`` attribute is a
+    finite number; a mass is >= 0; a link of mass 0 is a massless frame (common for sensor
+    frames) and its inertia must be 0 too; a link with mass has an inertia matrix with no
+    negative eigenvalue (`RobotModelError`); a link moved by a joint (not fixed to another link,
+    whose composite is what is simulated) has one that is positive definite and satisfies the
+    triangle inequality I1 + I2 >= I3 of its principal moments (else `ModelWarning`: several
+    example-robot-data models have such links, e.g. iCub's head).
+    """
+    for kind in ("link", "joint"):
+        names = [element.get("name") for element in root.findall(kind)]  # not the transmissions' joints
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise RobotModelError(f"{where}: {kind} names used twice: {', '.join(map(str, repeated))}")
+    rigidly_attached = {
+        joint.find("child").get("link")
+        for joint in root.findall("joint")
+        if joint.get("type") == "fixed" and joint.find("child") is not None
+    }
+    doubtful = []
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        name = link.get("name")
+        mass_element = inertial.find("mass")
+        mass = (
+            _number(mass_element, "value", f"{where}: link {name!r} <mass>")
+            if mass_element is not None
+            else 0.0
+        )
+        if mass < 0:
+            raise RobotModelError(f"{where}: link {name!r} has a negative mass {mass}")
+        element = inertial.find("inertia")
+        keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        values = (
+            [_number(element, k, f"{where}: link {name!r} <inertia>") for k in keys]
+            if element is not None
+            else [0.0] * 6
+        )
+        xx, xy, xz, yy, yz, zz = values
+        moments = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+        scale = max(float(np.abs(moments).sum()), 1e-300)
+        if mass == 0:
+            if np.abs(moments).max() > 0:
+                raise RobotModelError(f"{where}: link {name!r} has no mass but an inertia {values}")
+            continue
+        if moments[0] < -INERTIA_TOLERANCE * scale:
+            raise RobotModelError(
+                f"{where}: link {name!r}: its inertia has a negative principal moment {moments[0]:.3g} kg m²"
+            )
+        if name in rigidly_attached:  # only the composite with its parent body is simulated
+            continue
+        singular = moments[0] <= INERTIA_TOLERANCE * scale
+        if singular or moments[0] + moments[1] < moments[2] * (1 - INERTIA_TOLERANCE):
+            doubtful.append(str(name))
+    if doubtful:
+        warnings.warn(
+            f"{where}: links with mass whose inertia is singular or breaks the triangle inequality "
+            f"I1 + I2 >= I3: {', '.join(doubtful)}",
+            ModelWarning,
+            stacklevel=3,
+        )
+
+
+def _number(element: ET.Element, attribute: str, where: str) -> float:
+    text = element.get(attribute, "0")
+    try:
+        value = float(text)
+    except ValueError:
+        raise RobotModelError(f"{where} {attribute}={text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise RobotModelError(f"{where} {attribute}={text!r} is not finite")
+    return value
+
+
 def load_urdf_string(
     xml: str,
     *,
@@ -171,6 +271,7 @@ def load_urdf_string(
         raise RobotModelError(f"{where}: malformed URDF: {exc}") from None
     if root.tag != "robot":
         raise RobotModelError(f"{where}: not a URDF (root element <{root.tag}>, expected <robot>)")
+    check_physics(root, where)
     try:
         if floating_base:
             model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
