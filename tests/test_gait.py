@@ -114,3 +114,24 @@ def test_playback_of_a_fixed_base_robot_reports_no_fall(scara):
     result = play(scara, Trajectory(t=t, joint_names=scara.joint_names, q=q), JointPD(scara))
     assert not result.fell and result.base_final is None and np.isnan(result.worst_zmp_margin)
     np.testing.assert_allclose(result.log.matrix(scara.joint_names)[-1], q[-1], atol=0.01)
+
+
+def test_check_of_a_walk_without_plan_columns(walk):
+    """A file from another tool: t, the base pose and the joints only."""
+    robot, gait = walk
+    bare = Trajectory(
+        t=gait.trajectory.t,
+        joint_names=gait.trajectory.joint_names,
+        q=gait.trajectory.q,
+        base=gait.trajectory.base,
+    )
+    report = check_trajectory(robot, bare)
+    assert report.com_error is None and report.sole_error is None
+    lines = "\n".join(report.lines())
+    assert "not judged, the file has no plan_com_x/y/z columns" in lines
+    assert "no planned ZMP" in lines
+    assert report.passed and report.zmp_margin > 0.0  # contacts from the sole heights
+    coarse = bare.resample(0.05)
+    report = check_trajectory(robot, coarse)
+    assert not report.zmp_reliable
+    assert "too coarse to differentiate twice" in "\n".join(report.lines())

@@ -452,7 +452,7 @@ class MujocoPlant:
             moment += normal * contact.pos[:2]
             other = contact.geom2 if contact.geom1 == self._floor_id else contact.geom1
             role = self._sole_body.get(int(model.geom_bodyid[other]))
-            if role is not None:
+            if role is not None and normal > 0:  # a sole touching with no force bears nothing
                 soles.add(role)
         cop = moment / total if total > 0 else np.full(2, np.nan)
         return GroundContact(cop, total, frozenset(soles))

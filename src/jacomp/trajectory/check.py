@@ -12,14 +12,19 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from .._validation import positive
+from ..errors import JacompError
 from ..models.robot import Robot
 from ..support import sole_corners, support_margin
 from .files import Trajectory
 from .footsteps import SIDES
-from .gait import plan_of
 from .zmp import ZmpResidual, multibody_zmp, zmp_residual
 
-__all__ = ["CheckReport", "check_trajectory"]
+__all__ = ["CONTACT_HEIGHT", "MAX_ZMP_PERIOD", "CheckReport", "check_trajectory"]
+
+MAX_ZMP_PERIOD = 0.01
+"""Largest sample period (s) at which the multibody ZMP is judged: it needs accelerations, and
+central differences of coarser samples give nonsense (hundreds of mm off)."""
 
 CONTACT_HEIGHT = 1e-3
 """A sole lower than this (m) counts as on the ground when the file has no contact plan."""
@@ -31,10 +36,10 @@ class CheckReport:
 
     robot: str
     samples: int
-    com_error: float
-    """max ‖CoM(q) - planned CoM‖, m."""
-    sole_error: float
-    """max ‖sole(q) - planned sole‖ (position), m."""
+    com_error: float | None
+    """max ‖CoM(q) - planned CoM‖, m; None (not judged) without ``plan_com_*`` columns."""
+    sole_error: float | None
+    """max ‖sole(q) - planned sole‖ (position), m; None without ``plan_<side>_sole_*`` columns."""
     slide: float
     """max horizontal displacement of a sole while it is on the ground, m."""
     penetration: float
@@ -49,16 +54,24 @@ class CheckReport:
     limit_violations: list[tuple[str, float, float, float]]
     """(joint, t, value, violated bound), first violation per joint."""
     tolerance: float
+    period: float = 0.0
+    """Sample period of the trajectory, s: above `MAX_ZMP_PERIOD` the ZMP is not judged."""
     series: dict[str, NDArray[np.float64]] = field(repr=False, default_factory=dict)
 
     @property
+    def zmp_reliable(self) -> bool:
+        """Whether the samples are close enough to differentiate twice for the ZMP."""
+        return self.period <= MAX_ZMP_PERIOD
+
+    @property
     def passed(self) -> bool:
+        """All the judged checks hold (a check without its plan columns is not judged)."""
         return (
-            self.com_error <= self.tolerance
-            and self.sole_error <= self.tolerance
+            (self.com_error is None or self.com_error <= self.tolerance)
+            and (self.sole_error is None or self.sole_error <= self.tolerance)
             and self.slide <= self.tolerance
             and self.penetration <= self.tolerance
-            and self.zmp_margin > 0.0
+            and (not self.zmp_reliable or self.zmp_margin > 0.0)
             and not self.limit_violations
         )
 
@@ -71,14 +84,29 @@ class CheckReport:
     def lines(self) -> list[str]:
         mark = lambda ok: "ok  " if ok else "FAIL"  # noqa: E731
         mm, tol = 1e3, self.tolerance
-        out = [
-            f"{mark(self.com_error <= tol)} CoM reproduces the plan: max error {self.com_error * mm:.4f} mm",
+        skip = "--  "
+        not_judged = "not judged, the file has no"
+        com = (
+            f"{mark(self.com_error <= tol)} CoM reproduces the plan: max error {self.com_error * mm:.4f} mm"
+            if self.com_error is not None
+            else f"{skip} CoM reproduces the plan: {not_judged} plan_com_x/y/z columns"
+        )
+        soles = (
             f"{mark(self.sole_error <= tol)} soles reproduce the plan: "
-            f"max error {self.sole_error * mm:.4f} mm",
+            f"max error {self.sole_error * mm:.4f} mm"
+            if self.sole_error is not None
+            else f"{skip} soles reproduce the plan: {not_judged} plan_<side>_sole_* columns"
+        )
+        out = [
+            com,
+            soles,
             f"{mark(self.slide <= tol)} stance sole slide: max {self.slide * mm:.4f} mm",
             f"{mark(self.penetration <= tol)} ground penetration: max {self.penetration * mm:.4f} mm",
             f"{mark(self.zmp_margin > 0)} multibody ZMP inside the support polygon: worst margin "
-            f"{self.zmp_margin * mm:.1f} mm at t = {self.zmp_margin_time:.3f} s",
+            f"{self.zmp_margin * mm:.1f} mm at t = {self.zmp_margin_time:.3f} s"
+            if self.zmp_reliable
+            else f"{skip} multibody ZMP: not judged, samples every {self.period * 1e3:g} ms are too "
+            f"coarse to differentiate twice (at most {MAX_ZMP_PERIOD * 1e3:g} ms; resample the source finer)",
             f"info multibody ZMP follows the plan: {self._residual_text()}",
         ]
         if self.limit_violations:
@@ -92,8 +120,13 @@ class CheckReport:
 
 
 def check_trajectory(robot: Robot, trajectory: Trajectory, *, tolerance: float = 1e-3) -> CheckReport:
-    """Check a walk of a floating-base robot against its plan columns (see `generate_gait`)."""
-    plan = plan_of(trajectory)
+    """Check a walk of a floating-base robot, against its plan columns where it has them (see
+    `generate_gait`); without them (a file from another tool: t, base pose, joints) the soles on
+    the ground are those lower than `CONTACT_HEIGHT`, and the plan checks are not judged."""
+    if not robot.floating_base:
+        raise JacompError(f"{robot.name} has a fixed base; the check is for walks of floating-base robots")
+    positive(tolerance, "tolerance (m)")
+    plan = dict(trajectory.plan)
     trajectory = trajectory.for_robot(robot)
     q = trajectory.configurations(robot)
     t, T = trajectory.t, trajectory.period
@@ -106,9 +139,11 @@ def check_trajectory(robot: Robot, trajectory: Trajectory, *, tolerance: float =
         pin.updateFramePlacements(model, data)
         for side in SIDES:
             soles[side].append(data.oMf[sole_ids[side]].copy())
-    planned_com = np.column_stack([plan["plan_com_x"], plan["plan_com_y"], plan["plan_com_z"]])
-    com_error = float(np.linalg.norm(com - planned_com, axis=1).max())
-    sole_error, slide, penetration = 0.0, 0.0, 0.0
+    com_error = sole_error = None
+    if {"plan_com_x", "plan_com_y", "plan_com_z"} <= set(plan):
+        planned_com = np.column_stack([plan["plan_com_x"], plan["plan_com_y"], plan["plan_com_z"]])
+        com_error = float(np.linalg.norm(com - planned_com, axis=1).max())
+    slide, penetration = 0.0, 0.0
     contact = {}
     for side in SIDES:
         position = np.array([s.translation for s in soles[side]])
@@ -116,7 +151,7 @@ def check_trajectory(robot: Robot, trajectory: Trajectory, *, tolerance: float =
         contact[side] = plan[key] > 0.5 if key in plan else position[:, 2] < CONTACT_HEIGHT
         if f"plan_{side}_sole_x" in plan:
             planned = np.column_stack([plan[f"plan_{side}_sole_{a}"] for a in "xyz"])
-            sole_error = max(sole_error, float(np.linalg.norm(position - planned, axis=1).max()))
+            sole_error = max(sole_error or 0.0, float(np.linalg.norm(position - planned, axis=1).max()))
         landed = None
         for k in range(len(q)):
             if not contact[side][k]:
@@ -157,6 +192,7 @@ def check_trajectory(robot: Robot, trajectory: Trajectory, *, tolerance: float =
         zmp_residual=residual,
         limit_violations=violations,
         tolerance=tolerance,
+        period=T,
         series={
             "t": t,
             "zmp_x": zmp[:, 0],
