@@ -23,3 +23,19 @@ def test_readme_quickstart_is_the_two_make_commands():
     assert commands == ["demo", "test"]
     ci = (README.parent / ".ci" / "run").read_text()
     assert "make test" in ci
+
+
+def test_readme_figures_reproduce_as_written(capsys, tmp_path):
+    """The commands whose figures the README quotes, run as the README gives them."""
+    from jacomp.cli import main
+
+    text = README.read_text()
+    command = re.search(r"^(jacomp stability scara4 .*--q \S+)$", text, flags=re.M).group(1)
+    assert main(command.split()[1:]) == 0
+    assert "largest stable Γ_P: 18.680 1/s" in capsys.readouterr().out
+    assert "predicts 18.68 s⁻¹" in text and "gives 25.6 s⁻¹" in text
+    assert main(["stability", "scara4", "--tasks", "foot:xy", "--gamma-p", "5"]) == 0
+    assert "largest stable Γ_P: 25.6" in capsys.readouterr().out
+    assert "within 1 mm at 1.18 s" in text
+    assert main(["scara", "foot-out", "-o", str(tmp_path)]) == 0
+    assert "settled to 1 mm at 1.18 s" in capsys.readouterr().out
