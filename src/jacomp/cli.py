@@ -919,7 +919,11 @@ def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
+        # argparse turns "--option=--" into an empty list without calling the option's type
+        if quirk := next((a for a in argv if a.startswith("-") and a.endswith("=--")), None):
+            raise UsageError(f"jacomp: {quirk}: '--' is not a value")
         args = build_parser().parse_args(argv)
     except UsageError as exc:
         print(f"jacomp: error: {exc}", file=sys.stderr)
