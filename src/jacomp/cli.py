@@ -571,7 +571,7 @@ def _add_scara_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--mass-scale",
-        type=_number(0.0, 100.0, open_low=True),
+        type=_number(1e-3, 100.0),
         default=1.0,
         help="mass factor of the simulated links only, a model error (default: 1)",
     )
@@ -704,7 +704,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     play.add_argument(
         "--mass-scale",
-        type=_number(0.0, 100.0, open_low=True),
+        type=_number(1e-3, 100.0),
         default=1.0,
         help="plant-only mass factor (default: 1)",
     )

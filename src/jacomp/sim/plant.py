@@ -56,7 +56,7 @@ def _mujoco_spec(urdf_xml: str) -> mujoco.MjSpec:
     try:
         spec = mujoco.MjSpec.from_string(urdf_xml)
     except ValueError as exc:
-        raise RobotModelError(f"MuJoCo cannot read the URDF: {exc}") from None
+        raise RobotModelError(f"MuJoCo cannot read the URDF: {' '.join(str(exc).split())}") from None
     spec.strippath = False
     # MuJoCo's URDF import keeps collision geometry only; keep the geoms that are made
     # non-colliding (contacts="soles") so that they still render.
@@ -159,7 +159,9 @@ class MujocoPlant:
         try:
             self.model = spec.compile()
         except ValueError as exc:
-            raise RobotModelError(f"MuJoCo cannot compile {robot.name}: {exc}") from None
+            raise RobotModelError(
+                f"MuJoCo cannot compile {robot.name}: {' '.join(str(exc).split())}"
+            ) from None
         self.spec = spec
         self.data = mujoco.MjData(self.model)
         self._index_state()
