@@ -81,3 +81,27 @@ def test_no_output_overwrites_an_input(walk, capsys):
         == 2
     )
     assert walk.read_bytes() == before
+
+
+def test_a_run_writes_its_files_together_with_a_manifest(tmp_path):
+    from jacomp.atomic import MANIFEST, staged_folder
+
+    out = tmp_path / "out"
+    with staged_folder(out, run="first") as stage:
+        (stage / "a.csv").write_text("1")
+        (stage / "a.png").write_text("2")
+    with pytest.raises(RuntimeError), staged_folder(out, run="failed") as stage:
+        (stage / "a.csv").write_text("new")
+        raise RuntimeError("the run failed half way")
+    assert (out / "a.csv").read_text() == "1"  # nothing of the failed run
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no staging folder left
+    with staged_folder(out, run="second") as stage:
+        (stage / "b.csv").write_text("3")
+    import json
+
+    files = json.loads((out / MANIFEST).read_text())["files"]
+    assert {name: entry["run"] for name, entry in files.items()} == {
+        "a.csv": "first",
+        "a.png": "first",
+        "b.csv": "second",
+    }

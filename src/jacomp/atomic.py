@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -12,7 +15,11 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["replacing", "save_figure", "write_atomic", "write_atomic_bytes"]
+__all__ = ["MANIFEST", "replacing", "save_figure", "staged_folder", "write_atomic", "write_atomic_bytes"]
+
+MANIFEST = "jacomp-runs.json"
+"""Kept by `staged_folder` in an output folder: for every file, the run that wrote it, its size
+and SHA-256, so that the files of two runs in one folder can be told apart."""
 
 
 @contextmanager
@@ -26,6 +33,32 @@ def replacing(path: Path) -> Iterator[Path]:
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+@contextmanager
+def staged_folder(out: str | Path, *, run: str) -> Iterator[Path]:
+    """A temporary folder beside ``out`` for a run's files; when the block succeeds they all move
+    into ``out`` (replacing files of the same names) and `MANIFEST` records the run for each; when
+    it fails (an error, Ctrl-C) nothing in ``out`` changes. ``run`` names the run (the command)."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.staging-"))
+    try:
+        yield stage
+        out.mkdir(exist_ok=True)
+        files = sorted(p for p in stage.iterdir() if p.is_file())
+        manifest = out / MANIFEST
+        try:
+            entries = json.loads(manifest.read_text())["files"] if manifest.is_file() else {}
+        except (ValueError, KeyError, TypeError):
+            entries = {}  # a manifest that is not ours is replaced
+        for p in files:
+            digest = hashlib.sha256(p.read_bytes()).hexdigest()
+            entries[p.name] = {"run": run, "bytes": p.stat().st_size, "sha256": digest}
+            os.replace(p, out / p.name)
+        write_atomic(manifest, json.dumps({"files": dict(sorted(entries.items()))}, indent=2) + "\n")
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
 
 
 def write_atomic(path: str | Path, text: str) -> Path:

@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
+from .atomic import staged_folder
 from .errors import JacompError
 
 DEFAULT_OUT = Path("jacomp-out")
@@ -85,11 +86,12 @@ def _run_scara(experiments: Sequence[str], args: argparse.Namespace) -> int:
 
     settings = _scara_settings(args)
     out: Path = args.output
-    out.mkdir(parents=True, exist_ok=True)
     for experiment in experiments:
         result = run_experiment(experiment, settings)
-        csv_path = result.log.write_csv(out / f"{experiment}.csv")
-        png_path = plot_experiment(result, out / f"{experiment}.png")
+        with staged_folder(out, run=_run_name(args)) as stage:  # the CSV and the PNG together
+            result.log.write_csv(stage / f"{experiment}.csv")
+            plot_experiment(result, stage / f"{experiment}.png")
+        csv_path, png_path = out / f"{experiment}.csv", out / f"{experiment}.png"
         print(
             f"{experiment:<20} settled to 1 mm at {result.settling_time:.2f} s, "
             f"final error {result.task_error[-1] * 1e3:.3f} mm, "
@@ -130,33 +132,37 @@ def _demo_walk(out: Path) -> int:
 
     robot = load_robot("biped17")
     gait = generate_gait(robot, GaitParameters(steps=10, length=0.06), on_progress=Progress("gait"))
-    walk = write_trajectory(gait.trajectory, out / "biped17-walk.csv")
     report = check_trajectory(robot, gait.trajectory)
     zmp = np.column_stack([report.series["zmp_x"], report.series["zmp_y"]])
-    pictures = [
-        plot_footprints(robot, gait.trajectory, out / "biped17-walk_footprints.png", zmp=zmp),
-        plot_joints(gait.trajectory, out / "biped17-walk_joints.png", title="biped17: 10 steps of 6 cm"),
-    ]
     result = play(robot, gait.trajectory, JointPD(robot), on_sample=Progress("playback"))
-    playback = result.log.write_csv(out / "biped17-walk-playback.csv")
+    with staged_folder(out, run="jacomp demo: biped17 walk") as stage:  # the walk's files together
+        written = [
+            write_trajectory(gait.trajectory, stage / "biped17-walk.csv"),
+            plot_footprints(robot, gait.trajectory, stage / "biped17-walk_footprints.png", zmp=zmp),
+            plot_joints(
+                gait.trajectory, stage / "biped17-walk_joints.png", title="biped17: 10 steps of 6 cm"
+            ),
+            result.log.write_csv(stage / "biped17-walk-playback.csv"),
+        ]
+        try:
+            written.append(
+                render_gif(
+                    MujocoPlant(robot),
+                    result.log.configurations,
+                    stage / "biped17-walk.gif",
+                    period=gait.trajectory.period,
+                    on_frame=Progress("rendering"),
+                )
+            )
+        except RenderingUnavailable as exc:
+            print(f"jacomp: no animation: {exc}", file=sys.stderr)
     print(
         f"{'biped17 walk':<20} check {'passed' if report.passed else 'FAILED'}: multibody ZMP margin "
         f"{report.zmp_margin * 1e3:.1f} mm; playback {'FELL' if result.fell else 'stayed up'}, base at "
         f"x = {result.base_final[0]:.3f} m;\n{'':<20} {_zmp_summary(result)}"
     )
-    for path in (walk, *pictures, playback):
-        print(f"{'':<20} {path}")
-    try:
-        gif = render_gif(
-            MujocoPlant(robot),
-            result.log.configurations,
-            out / "biped17-walk.gif",
-            period=gait.trajectory.period,
-            on_frame=Progress("rendering"),
-        )
-        print(f"{'':<20} {gif}")
-    except RenderingUnavailable as exc:
-        print(f"jacomp: no animation: {exc}", file=sys.stderr)
+    for path in written:
+        print(f"{'':<20} {out / path.name}")
     return 0 if report.passed and not result.fell else 1
 
 
@@ -367,6 +373,11 @@ def _floats(text: str, name: str) -> list[float]:
         raise JacompError(f"{name}: expected comma-separated numbers, got {text!r}") from None
 
 
+def _run_name(args: argparse.Namespace) -> str:
+    """The command line of this run, for the manifest of its output folder."""
+    return "jacomp " + " ".join(sys.argv[1:]) if sys.argv[1:] else f"jacomp {args.command}"
+
+
 def _cmd_analyze(args: argparse.Namespace) -> int:
     import time
 
@@ -396,7 +407,8 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         name=args.trajectory.name,
         on_progress=Progress("Jacobians"),
     )
-    report = write_report(analysis, args.output)
+    with staged_folder(args.output, run=_run_name(args)) as stage:  # all of a run's files, or none
+        report = args.output / write_report(analysis, stage).name
     elapsed = time.perf_counter() - start
     s = analysis.series
     print(

@@ -23,7 +23,7 @@ from typing import Literal, NamedTuple, get_args
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..atomic import save_figure, write_atomic
+from ..atomic import save_figure, staged_folder, write_atomic
 from ..errors import InvalidParameter
 from ..models import load_robot
 from ..sim import JointPD, ModelErrors, MujocoPlant, Payload, Slope
@@ -71,7 +71,6 @@ def run_application(
         raise InvalidParameter(f"unknown application {name!r}; choose one of {', '.join(APPLICATIONS)}")
     settings = _SETTINGS[name]
     out = Path(output)
-    out.mkdir(parents=True, exist_ok=True)
     robot = load_robot("biped17")
     trajectory = generate_gait(robot, settings["gait"]).trajectory
     errors = settings["errors"](sum(inertia.mass for inertia in robot.model.inertias))
@@ -80,11 +79,13 @@ def run_application(
         walker = WalkingCompensator(robot, trajectory, **settings["walker"]) if arm == "compensated" else None
         plant = MujocoPlant(robot, errors=errors)
         runs[arm] = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker, on_sample=on_sample)
-    files = [runs[arm].log.write_csv(out / f"{name}-{arm}.csv") for arm in runs]
-    summary = {arm: run.summary() for arm, run in runs.items()}
-    files.append(write_atomic(out / f"{name}.json", json.dumps(summary, indent=2) + "\n"))
-    files.append(_figure(name, runs, trajectory.plan, out / f"{name}.png"))
-    return ApplicationResult(name, runs["open-loop"], runs["compensated"], tuple(files))
+    with staged_folder(out, run=f"jacomp application {name}") as stage:  # all the files or none
+        written = [runs[arm].log.write_csv(stage / f"{name}-{arm}.csv") for arm in runs]
+        summary = {arm: run.summary() for arm, run in runs.items()}
+        written.append(write_atomic(stage / f"{name}.json", json.dumps(summary, indent=2) + "\n"))
+        written.append(_figure(name, runs, trajectory.plan, stage / f"{name}.png"))
+    files = tuple(out / path.name for path in written)
+    return ApplicationResult(name, runs["open-loop"], runs["compensated"], files)
 
 
 def _figure(name: str, runs: dict[str, Playback], plan, path: Path) -> Path:
