@@ -21,8 +21,10 @@ from jacomp.walking import (
     FeedbackGains,
     GainWarning,
     GroundTruth,
+    StepAdjustment,
     WalkingCompensator,
     WalkPlan,
+    capture_adjustment,
 )
 from jacomp.walking.applications import run_application
 from jacomp.walking.safety import gain_onset
@@ -333,3 +335,36 @@ def test_swing_leg_outward_clears_the_stance_foot(tmp_path):
     }
     with pytest.raises(jc.InvalidParameter, match="payload, slope, swing-out"):
         run_application("stairs", tmp_path)
+
+
+def test_capture_adjustment_is_the_linear_inverted_pendulum_at_touchdown():
+    """Δξ e^{ωτ}: the DCM error the pendulum has when the swing foot lands, in closed form."""
+    omega, tau, p = 4.7, 0.2, np.array([0.01, -0.02])
+    xi, xi_plan = np.array([0.05, 0.03]), np.array([0.02, 0.0])
+    at_touchdown = lambda x: p + (x - p) * math.exp(omega * tau)  # noqa: E731  ξ(t) = p + (ξ0 - p)e^{ωt}
+    shift = capture_adjustment(xi - xi_plan, omega=omega, remaining=tau)
+    np.testing.assert_allclose(shift, at_touchdown(xi) - at_touchdown(xi_plan), rtol=1e-12)
+
+
+def test_step_adjustment_bounds():
+    bounds = StepAdjustment(dead_band=0.01, forward=0.05, outward=0.04, inward=0.02, gap=0.01)
+    left_stance = dict(stance=0, planned_landing=np.array([0.06, -0.1]), sole_width=0.075)
+    np.testing.assert_allclose(bounds.bound(np.array([0.005, 0.004]), **left_stance), 0.0)  # dead band
+    big = bounds.bound(np.array([0.5, -0.5]), **left_stance)  # far forward and outward (to -y)
+    np.testing.assert_allclose(big, [0.05, -0.04])
+    # inward: never closer than the soles' width plus the gap
+    near = bounds.bound(
+        np.array([0.0, 0.5]), stance=0, planned_landing=np.array([0.0, -0.09]), sole_width=0.075
+    )
+    assert -0.09 + near[1] <= -(0.075 + 0.01) + 1e-12
+    with pytest.raises(jc.InvalidParameter, match="freeze"):
+        StepAdjustment(freeze=1.0)
+
+
+def test_no_step_adjustment_without_a_disturbance(walks):
+    robot, trajectory = walks("biped17")
+    walker = WalkingCompensator(robot, trajectory, stepping=StepAdjustment())
+    result = play(robot, trajectory, JointPD(robot), walker=walker)
+    assert not result.fell
+    offset = np.hypot(result.log["swing_offset_x"], result.log["swing_offset_y"])
+    assert offset.max() < 2e-3  # m: the dead band holds it at (nearly) zero on a nominal walk

@@ -51,7 +51,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..errors import RobotModelError
+from ..errors import FrameNotFound, RobotModelError
 from .packages import example_robot_data_dir
 from .robot import ControlDefaults, Robot, load_urdf_string
 
@@ -138,19 +138,22 @@ def load_robot(name: str | Path, *, mount: str | None = None) -> Robot:
     robot = load_urdf_string(xml, floating_base=floating_base, name=desc["name"], source=urdf)
     _add_frames(robot, desc.get("extra_frames", {}), path)
     frames = desc.get("frames", {})
-    q0 = _posture(robot, desc.get("posture", {}), frames, path)
-    return Robot(
-        name=robot.name,
-        model=robot.model,
-        urdf_xml=robot.urdf_xml,
-        floating_base=floating_base,
-        q0=q0,
-        frames=frames,
-        source=urdf,
-        sole_size=_sole_size(desc.get("soles"), path),
-        control=_control(desc.get("control"), path),
-        walking=_walking(desc.get("walking", {}), path),
-    )
+    try:  # a role naming a frame the URDF lacks is an error of this file
+        q0 = _posture(robot, desc.get("posture", {}), frames, path)
+        return Robot(
+            name=robot.name,
+            model=robot.model,
+            urdf_xml=robot.urdf_xml,
+            floating_base=floating_base,
+            q0=q0,
+            frames=frames,
+            source=urdf,
+            sole_size=_sole_size(desc.get("soles"), path),
+            control=_control(desc.get("control"), path),
+            walking=_walking(desc.get("walking", {}), path),
+        )
+    except FrameNotFound as exc:
+        raise RobotModelError(f"{path}: [frames]: {exc}") from None
 
 
 def _control(control: dict | None, path: Path) -> ControlDefaults | None:

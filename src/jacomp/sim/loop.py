@@ -48,6 +48,8 @@ _WALK_COLUMNS = (
     "base_est_x",
     "base_est_y",
     "base_est_z",
+    "swing_offset_x",
+    "swing_offset_y",
 )
 """Walking-compensator columns of a log: plan and estimate in the estimate's world frame (m)."""
 
@@ -134,8 +136,9 @@ def simulate(
     ``walker`` (`jacomp.walking.WalkingCompensator`, instead of ``compensator``) is fed from
     ``sensors`` (default: noise-free `Sensors` of the plant) and adds the columns of its plan,
     estimate and reference: ``support``, ``com_plan_*``, ``com_est_*``, ``com_ref_*``,
-    ``zmp_plan_*``, ``zmp_meas_*``, ``zmp_cmd_*``, ``dcm_*``, ``dcm_plan_*``, ``offset_*`` and
-    ``base_est_*`` (m), with its task errors, ``condition`` and ``qdot_c_norm``.
+    ``zmp_plan_*``, ``zmp_meas_*``, ``zmp_cmd_*``, ``dcm_*``, ``dcm_plan_*``, ``offset_*``,
+    ``base_est_*`` and ``swing_offset_*`` (m), with its task errors, ``condition`` and
+    ``qdot_c_norm``.
     """
     robot = plant.robot
     if walker is not None and compensator is not None:
@@ -281,4 +284,5 @@ def _walk_row(step) -> list[float]:
         *step.dcm_plan,
         *reference.offset,
         *state.q[:3],
+        *step.swing_offset,
     ]

@@ -17,7 +17,7 @@ from ..errors import ConfigError, InvalidParameter, JacompError
 from ..models import builtin_robots
 from ..trajectory.database import open_database
 from ..trajectory.footsteps import GaitParameters
-from ..walking import FEEDBACKS, Feedback, FeedbackGains
+from ..walking import FEEDBACKS, Feedback, FeedbackGains, StepAdjustment
 from ._toml import Table
 from .levels import DISTURBANCES, ERROR_KEYS, ErrorLevel, parse_errors
 from .margins import DEFAULT_ITERATIONS, Margins
@@ -57,6 +57,8 @@ class Controller:
     """The compensator's feedback law (None: its default)."""
     gains: FeedbackGains | None = None
     """None: the compensator's default gains."""
+    stepping: StepAdjustment | None = None
+    """Step adjustment of the compensator (`jacomp.walking.StepAdjustment`), None: none."""
 
 
 @dataclass(frozen=True)
@@ -186,23 +188,30 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
     controllers: list[Controller] = []
     for table in tables:
         kind = table.text("kind", choices=CONTROLLER_KINDS)
-        table.check_keys(("name", "kind") if kind == "open_loop" else ("name", "kind", "feedback", "gains"))
+        table.check_keys(
+            ("name", "kind") if kind == "open_loop" else ("name", "kind", "feedback", "gains", "stepping")
+        )
         name = table.text("name")
         if any(c.name == name for c in controllers):
             raise table.error("name", f"controller {name!r} is named twice")
-        feedback, gains = None, None
+        feedback, gains, stepping = None, None, None
         if kind == "compensated":
+            stepping = _dataclass_table(table.table("stepping"), StepAdjustment)
             feedback = table.text("feedback", default=None, choices=FEEDBACKS)
-            gains_table = table.table("gains")
-            if gains_table is not None:
-                gains_table.check_keys([f.name for f in dataclasses.fields(FeedbackGains)])
-                values = {k: gains_table.number(k) for k in gains_table.data}
-                try:
-                    gains = FeedbackGains(**values)
-                except InvalidParameter as exc:
-                    raise gains_table.error(None, str(exc)) from None
-        controllers.append(Controller(name, kind, feedback, gains))
+            gains = _dataclass_table(table.table("gains"), FeedbackGains)
+        controllers.append(Controller(name, kind, feedback, gains, stepping))
     return tuple(controllers)
+
+
+def _dataclass_table(table: Table | None, kind: type):
+    """A table of numbers as the dataclass ``kind`` (its fields are the valid keys), or None."""
+    if table is None:
+        return None
+    table.check_keys([f.name for f in dataclasses.fields(kind)])
+    try:
+        return kind(**{k: table.number(k) for k in table.data})
+    except InvalidParameter as exc:
+        raise table.error(None, str(exc)) from None
 
 
 def _levels(top: Table, common: ErrorLevel) -> tuple[ErrorLevel, ...]:

@@ -73,7 +73,11 @@ def run_trial(campaign: Campaign, task: TrialTask) -> TrialRecord:
     plant = MujocoPlant(setup.robot, errors=draw.errors)
     walker, sensors = None, None
     if controller.kind == "compensated":
-        options = {"feedback": controller.feedback, "gains": controller.gains}
+        options = {
+            "feedback": controller.feedback,
+            "gains": controller.gains,
+            "stepping": controller.stepping,
+        }
         walker = WalkingCompensator(
             setup.robot, setup.trajectory, **{k: v for k, v in options.items() if v is not None}
         )

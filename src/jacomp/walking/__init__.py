@@ -14,6 +14,7 @@ from .feedback import (
     default_feedback,
 )
 from .plan import WalkPlan
+from .stepping import StepAdjustment, SwingOffset, capture_adjustment
 
 __all__ = [
     "CONSTRAINT_GAIN",
@@ -28,8 +29,11 @@ __all__ = [
     "Reference",
     "RobotState",
     "StateEstimator",
+    "StepAdjustment",
+    "SwingOffset",
     "WalkCorrection",
     "WalkPlan",
     "WalkingCompensator",
+    "capture_adjustment",
     "default_feedback",
 ]

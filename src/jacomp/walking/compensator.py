@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from .._validation import non_negative
 from ..compensator import Compensator, Correction
+from ..errors import InvalidParameter
 from ..inverses import Inverse, SRInverse
 from ..models.robot import Robot
 from ..sim.sensors import Measurement
@@ -42,8 +43,17 @@ from .feedback import (
     warn_above_limits,
 )
 from .plan import WalkPlan
+from .stepping import StepAdjustment, SwingOffset, capture_adjustment
 
 __all__ = ["CONSTRAINT_GAIN", "WalkCorrection", "WalkingCompensator"]
+
+CARRY_TIME = 0.3
+"""Time constant, s, with which the CoM reference moves from the old stance sole's frame of the
+plan to the new one's after a support switch: a foot that landed off its plan (an adjusted step)
+would otherwise make the reference jump by as much."""
+
+DCM_FILTER_TIME = 0.02
+"""Time constant of the low-pass on the DCM disturbance that step adjustment uses, s."""
 
 CONSTRAINT_GAIN = 50.0
 """K_c of the other sole's constraint, 1/s: 20 % of the commanded pose error per 4 ms sample."""
@@ -72,6 +82,9 @@ class WalkCorrection(NamedTuple):
     """Estimated DCM ξ = c + ċ/ω (2,), m."""
     dcm_plan: NDArray[np.float64]
     """The plan's DCM carried onto the measured stance sole (2,), m."""
+    swing_offset: NDArray[np.float64]
+    """Offset of the other sole's target from its plan, stance sole frame (2,), m (the swing leg
+    moved outward, or a step adjusted)."""
 
 
 class WalkingCompensator:
@@ -85,6 +98,8 @@ class WalkingCompensator:
     ``swing_outward`` (m) moves the swing leg outward (Sec. III): over the first step the other
     sole's target relative to the stance sole moves that far outward, and every later step lands
     that much wider than planned, so that a swing foot clears a stance foot it would strike.
+    ``stepping`` (a `StepAdjustment`) moves the landing point of each swing toward where the
+    measured DCM says the robot must land (`jacomp.walking.stepping`), for pushes.
     """
 
     def __init__(
@@ -97,9 +112,13 @@ class WalkingCompensator:
         estimator: StateEstimator | None = None,
         inverse: Inverse | None = None,
         swing_outward: float = 0.0,
+        stepping: StepAdjustment | None = None,
     ) -> None:
         self.robot = robot
         self.swing_outward = non_negative(swing_outward, "swing_outward (m)")
+        if stepping is not None and not isinstance(stepping, StepAdjustment):
+            raise InvalidParameter(f"stepping must be a jacomp.walking.StepAdjustment, got {stepping!r}")
+        self.stepping = stepping
         self.plan = WalkPlan.of(trajectory)
         self.T = self.plan.T
         if gains is None:
@@ -138,7 +157,13 @@ class WalkingCompensator:
         self._q_model = self._q0.copy()
         lifted = np.flatnonzero(~self.plan.contact.all(axis=0))
         self._first_step = int(lifted[0]) if lifted.size else len(self.plan)
-        self._ramp, self._ramp_rate = _first_step_ramp(self.plan)
+        self._swing_progress, self._swing_remaining, self._planned_landing = _single_supports(self.plan)
+        self._swing = SwingOffset()
+        self._stepping_target = np.zeros(2)
+        self._dcm_error, self._commanded_previous, self._dcm_stance = np.zeros(2), np.zeros(2), -1
+        self._carry_shift = np.zeros(2)
+        self._carry_decay = math.exp(-self.T / CARRY_TIME)
+        self._sole_width = robot.sole_size[1] if robot.sole_size is not None else 0.0
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -154,6 +179,10 @@ class WalkingCompensator:
         for compensator in self._compensators:
             compensator.reset()
         self.law.reset()
+        self._swing.reset()
+        self._stepping_target = np.zeros(2)
+        self._dcm_error, self._commanded_previous, self._dcm_stance = np.zeros(2), np.zeros(2), -1
+        self._carry_shift = np.zeros(2)
         self.estimator.reset(self._q0, self._stance)
 
     def step(
@@ -163,12 +192,18 @@ class WalkingCompensator:
         plan = self.plan
         k = min(k, len(plan) - 1)
         stance = int(plan.support[k])
-        if stance != self._stance:  # hand Δq over: q_d is continuous across the switch
+        switched = stance != self._stance
+        if switched:  # hand Δq over: q_d is continuous across the switch
             self._compensators[stance].reset(dq=self._compensators[self._stance].dq)
-            self._stance = stance
+            self._swing.switch(float(plan.soles[stance, k, 3] - plan.soles[self._stance, k, 3]))
         state = self.estimator.update(measurement, stance)
         carry = _Carry(plan.soles[stance, k], state.soles[stance])
-        com_plan = carry.point(plan.com[k, :2])
+        if switched:  # the plan is carried from another sole now: no jump in the reference
+            before = _Carry(plan.soles[self._stance, k], state.soles[self._stance])
+            self._carry_shift += before.point(plan.com[k, :2]) - carry.point(plan.com[k, :2])
+            self._stance = stance
+        self._carry_shift *= self._carry_decay
+        com_plan = carry.point(plan.com[k, :2]) + self._carry_shift
         zmp_plan = carry.point(plan.zmp[k])
         dcm_plan = carry.point(plan.dcm(k))
         on_ground = [state.soles[i] for i in (0, 1) if plan.contact[i, k]]
@@ -187,17 +222,20 @@ class WalkingCompensator:
         compensator = self._compensators[stance]
         # the CoM task acts on the commanded posture, in the stance sole's frame: kinematics only,
         # no loop through the servos, the ground and the IMU; the law's offset carries the feedback
-        shortfall = self._com_shortfall(stance, k, q_t + compensator.dq, state.soles[stance])
+        shortfall, commanded = self._com_shortfall(stance, k, q_t + compensator.dq, state.soles[stance])
         self._com_tasks[stance].set_target(
             state.com[:2] + shortfall + reference.offset, reference.com_velocity
         )
-        outward, outward_rate = self._swing_outward(stance, k)
-        error = self._relative_error(stance, q_t, self._compensators[stance].dq, state.soles[stance], outward)
+        dcm = state.com[:2] + state.com_velocity[:2] / plan.omega
+        offset, offset_rate = self._swing_offset(
+            stance, k, self._dcm_disturbance(stance, dcm, commanded, state), state.soles[stance]
+        )
+        outward = np.array([offset[0], offset[1], 0.0])
+        error = self._relative_error(stance, q_t, compensator.dq, state.soles[stance], outward)
         velocity = CONSTRAINT_GAIN * error
-        velocity[:3] += state.soles[stance].rotation @ outward_rate
+        velocity[:3] += state.soles[stance].rotation @ np.array([offset_rate[0], offset_rate[1], 0.0])
         self._constraints[stance].set_velocity(velocity)
         correction = compensator.step(q_t=q_t, v_t=v_t, q_a=state.q, v_a=state.v)
-        dcm = state.com[:2] + state.com_velocity[:2] / plan.omega
         return WalkCorrection(
             correction.q_d,
             correction.v_d,
@@ -209,15 +247,38 @@ class WalkingCompensator:
             zmp_plan,
             dcm,
             dcm_plan,
+            offset,
         )
 
-    def _swing_outward(self, stance: int, k: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """The other sole's outward shift (3,) m and its rate (3,) m/s in the stance sole's frame:
-        ``swing_outward`` times a quintic ramp over the first single support, then held."""
-        if not self.swing_outward:
-            return np.zeros(3), np.zeros(3)
-        away = np.array([0.0, -1.0 if stance == 0 else 1.0, 0.0])  # from the stance sole to the other
-        return self.swing_outward * self._ramp[k] * away, self.swing_outward * self._ramp_rate[k] * away
+    def _swing_offset(
+        self, stance: int, k: int, dcm_error: NDArray[np.float64], stance_sole: pin.SE3
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The other sole's offset from its plan and its rate, stance sole frame (2,) each."""
+        progress = self._swing_progress[k]
+        single = np.isfinite(progress)
+        if single and progress == 0.0:
+            self._swing.lift_off()
+        away = -1.0 if stance == 0 else 1.0
+        target = np.array([0.0, away * self.swing_outward])
+        if single and self.stepping is not None and progress < 1.0 - self.stepping.freeze:
+            c, s = stance_sole.rotation[0, 0], stance_sole.rotation[1, 0]  # its heading
+            heading = math.atan2(s, c)
+            c, s = math.cos(heading), math.sin(heading)
+            local = np.array([c * dcm_error[0] + s * dcm_error[1], -s * dcm_error[0] + c * dcm_error[1]])
+            remaining = self._swing_remaining[k] * self.stepping.horizon
+            gains = np.array([self.stepping.gain, self.stepping.lateral_gain])
+            shift = gains * capture_adjustment(local, omega=self.plan.omega, remaining=remaining)
+            landing = self._planned_landing[k]
+            target = target + self.stepping.bound(
+                shift, stance=stance, planned_landing=landing + target, sole_width=self._sole_width
+            )
+            self._stepping_target = target
+        elif single and self.stepping is not None:
+            target = self._stepping_target  # frozen over the end of the swing
+        speed = self.stepping.speed if self.stepping is not None else math.inf
+        return self._swing.update(
+            progress=float(progress) if single else None, target=target, T=self.T, speed=speed
+        )
 
     def _relative_error(
         self,
@@ -244,11 +305,28 @@ class WalkingCompensator:
         contact = self.plan.contact[:, k]
         return Phase(stance, not contact[1 - stance], k >= self._first_step)
 
+    def _dcm_disturbance(
+        self, stance: int, dcm: NDArray[np.float64], commanded: NDArray[np.float64], state: RobotState
+    ) -> NDArray[np.float64]:
+        """The measured DCM minus that of the commanded motion (2,), both relative to the stance
+        sole in gravity-aligned world axes, low-passed over `DCM_FILTER_TIME`: what the robot
+        does beyond its command (a push, tipping on a sole edge). The command's own motion, the
+        swing leg's included, is subtracted, so that moving the swing foot does not feed back."""
+        if stance != self._dcm_stance:  # a new reference point: restart the command's derivative
+            self._commanded_previous, self._dcm_stance = commanded.copy(), stance
+        velocity = (commanded - self._commanded_previous) / self.T
+        self._commanded_previous = commanded.copy()
+        measured = dcm - state.soles[stance].translation[:2]
+        raw = measured - (commanded + velocity / self.plan.omega)
+        self._dcm_error += (self.T / DCM_FILTER_TIME) * (raw - self._dcm_error)
+        return self._dcm_error.copy()
+
     def _com_shortfall(
         self, stance: int, k: int, q_joints: NDArray[np.float64], stance_sole: pin.SE3
-    ) -> NDArray[np.float64]:
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Planned minus commanded CoM (2,), both relative to their stance sole in its frame,
-        turned to world axes by the measured heading of the stance sole."""
+        turned to world axes by the measured heading of the stance sole; and the commanded CoM
+        relative to the stance sole in those axes (2,), m."""
         model, data, q = self.robot.model, self._data, self._q_model
         q[self.robot.idx_q] = q_joints
         com = pin.centerOfMass(model, data, q, False)
@@ -261,7 +339,8 @@ class WalkingCompensator:
         yaw = math.atan2(stance_sole.rotation[1, 0], stance_sole.rotation[0, 0])
         c, s = math.cos(yaw), math.sin(yaw)
         error = planned - commanded[:2]
-        return np.array([c * error[0] - s * error[1], s * error[0] + c * error[1]])
+        rotate = lambda v: np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])  # noqa: E731
+        return rotate(error), rotate(commanded[:2])
 
     def _relative_pose(self, stance: int, q_joints: NDArray[np.float64]) -> pin.SE3:
         model, data, q = self.robot.model, self._data, self._q_model
@@ -272,26 +351,31 @@ class WalkingCompensator:
         return stance_sole.actInv(other)
 
 
-def _first_step_ramp(plan: WalkPlan) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """0 before the first lift-off, a quintic to 1 over the first single support, then 1; and
-    its rate, 1/s."""
+def _single_supports(plan: WalkPlan) -> tuple[NDArray[np.float64], ...]:
+    """Per sample of each single support: progress τ in [0, 1), time left to touchdown (s), and
+    the other sole's planned landing relative to the stance sole in its frame (2,); NaN elsewhere."""
     n = len(plan)
-    single = np.flatnonzero(~plan.contact.all(axis=0))
-    ramp, rate = np.zeros(n), np.zeros(n)
-    if not single.size:
-        return ramp, rate
-    start = int(single[0])
-    end = (
-        start + int(np.argmax(plan.contact[:, start:].all(axis=0)))
-        if plan.contact[:, start:].all(axis=0).any()
-        else n
-    )
-    tau = (np.arange(start, end) - start) / max(end - start, 1)
-    duration = max(end - start, 1) * plan.T
-    ramp[start:end] = tau**3 * (10 - 15 * tau + 6 * tau**2)
-    rate[start:end] = 30 * tau**2 * (1 - tau) ** 2 / duration
-    ramp[end:] = 1.0
-    return ramp, rate
+    progress, remaining = np.full(n, np.nan), np.full(n, np.nan)
+    landing = np.full((n, 2), np.nan)
+    single = ~plan.contact.all(axis=0)
+    k = 0
+    while k < n:
+        if not single[k]:
+            k += 1
+            continue
+        end = k
+        while end < n and single[end]:
+            end += 1
+        progress[k:end] = (np.arange(k, end) - k) / (end - k)
+        remaining[k:end] = (end - np.arange(k, end)) * plan.T
+        stance = int(plan.support[k])
+        touchdown = min(end, n - 1)
+        x, y, _, yaw = plan.soles[stance, touchdown]
+        other = plan.soles[1 - stance, touchdown, :2] - np.array([x, y])
+        c, s = math.cos(yaw), math.sin(yaw)
+        landing[k:end] = [c * other[0] + s * other[1], -s * other[0] + c * other[1]]
+        k = end
+    return progress, remaining, landing
 
 
 class _Carry:

@@ -1,0 +1,151 @@
+"""Moving the swing foot: where it lands relative to the stance foot, and the path to it.
+
+Sec. III's "move swing leg outwards", generalised to "move it where the robot must land": the
+other sole's target relative to the stance sole is the plan's plus an offset o (stance sole
+frame, x forward, y left, m), and the compensator's 6-D constraint on that sole follows it.
+
+Step adjustment from the divergent component of motion (Englsberger, Ott and Albu-Schäffer,
+IEEE T-RO 2015; Khadiv, Herzog, Moosavian and Righetti, "Step timing adjustment: a step toward
+generating robust gaits", Humanoids 2016, and their 2016 "stepping stabilization using DCM
+tracking and step adjustment"): on the linear inverted pendulum with the ZMP held at the stance
+foot, the DCM ξ = c + ċ/ω evolves as ξ(t) = p + (ξ(0) - p) e^{ω t}, so an error Δξ of the DCM
+now is Δξ e^{ω τ} at the touchdown τ seconds later. Landing that much further keeps the DCM where
+the plan has it relative to the new stance foot: Δ = Δξ e^{ω τ}, minus a dead band so that there
+is no adjustment without a disturbance, frozen over the last part of the swing, and bounded by
+the kinematic reach (forward and sideways) and by not crossing the stance foot.
+
+After an adjusted landing the offset is carried over to the next stance: seen from the new stance
+foot, the old one is at -o from its plan, and the next swing brings it back to 0, so the
+following footsteps of the plan shift with the adjusted one (the compensator's targets, carried
+onto the measured stance sole, shift with them).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._validation import non_negative, positive
+from ..errors import InvalidParameter
+
+__all__ = ["StepAdjustment", "SwingOffset", "capture_adjustment"]
+
+
+def capture_adjustment(
+    dcm_error: NDArray[np.float64], *, omega: float, remaining: float
+) -> NDArray[np.float64]:
+    """Δ = Δξ e^{ω τ} (2,): the landing shift that keeps the DCM on plan at touchdown, m."""
+    return np.asarray(dcm_error, dtype=float) * math.exp(
+        positive(omega, "omega") * non_negative(remaining, "remaining")
+    )
+
+
+@dataclass(frozen=True)
+class StepAdjustment:
+    """Bounds of the step adjustment, m (relative to the planned landing, stance sole frame)."""
+
+    gain: float = 1.0
+    """Fraction of the predicted landing shift that is applied forward and backward."""
+    lateral_gain: float = 0.5
+    """The same sideways, where the stance foot's rolling absorbs part of a push before the
+    swing foot lands."""
+    horizon: float = 0.0
+    """Fraction of the time to touchdown over which the DCM error is predicted to grow (0: the
+    current capture point, 1: the linear inverted pendulum to touchdown)."""
+    dead_band: float = 0.01
+    """|Δ| below this is no adjustment (and it is subtracted above it)."""
+    forward: float = 0.08
+    """Largest shift forward and backward."""
+    outward: float = 0.08
+    """Largest shift away from the stance foot."""
+    inward: float = 0.02
+    """Largest shift toward the stance foot; never closer than the soles' width plus ``gap``."""
+    gap: float = 0.01
+    """Smallest clearance between the soles' sides."""
+    freeze: float = 0.1
+    """The last fraction of the swing during which the landing point no longer changes."""
+    speed: float = 0.5
+    """Fastest change of the swing sole's offset, m/s: a landing point that jumps is reached
+    along a path, not in one sample (which kicks the robot)."""
+
+    def __post_init__(self) -> None:
+        for name in ("dead_band", "forward", "outward", "inward", "gap"):
+            non_negative(getattr(self, name), f"step adjustment {name} (m)")
+        positive(self.speed, "step adjustment speed (m/s)")
+        non_negative(self.gain, "step adjustment gain")
+        non_negative(self.lateral_gain, "step adjustment lateral_gain")
+        if not 0.0 <= self.horizon <= 1.0:
+            raise InvalidParameter(f"step adjustment horizon must be in [0, 1], got {self.horizon}")
+        if not 0.0 <= self.freeze < 1.0:
+            raise InvalidParameter(f"step adjustment freeze must be in [0, 1), got {self.freeze}")
+
+    def bound(
+        self,
+        shift: NDArray[np.float64],
+        *,
+        stance: int,
+        planned_landing: NDArray[np.float64],
+        sole_width: float,
+    ) -> NDArray[np.float64]:
+        """The shift (2,) within the bounds; ``planned_landing`` (2,) is the other sole's planned
+        position relative to the stance sole (its y is negative for a left stance)."""
+        norm = float(np.linalg.norm(shift))
+        if norm <= self.dead_band:
+            return np.zeros(2)
+        shift = shift * (1.0 - self.dead_band / norm)
+        away = -1.0 if stance == 0 else 1.0  # the other foot's side in the stance sole frame
+        x = float(np.clip(shift[0], -self.forward, self.forward))
+        outward = float(np.clip(away * shift[1], -self.inward, self.outward))
+        closest = sole_width + self.gap  # the sides of the soles stay apart
+        outward = max(outward, closest - abs(planned_landing[1]))
+        return np.array([x, away * outward])
+
+
+class SwingOffset:
+    """The offset o (2,) of the other sole's target relative to the stance sole, m (see above)."""
+
+    def __init__(self) -> None:
+        self.value = np.zeros(2)
+        self._lift = np.zeros(2)
+        self._target = np.zeros(2)
+        self._previous = np.zeros(2)
+
+    def reset(self) -> None:
+        self.value[:] = 0.0
+        self._lift[:] = 0.0
+        self._target[:] = 0.0
+        self._previous[:] = 0.0
+
+    def switch(self, relative_yaw: float) -> None:
+        """The support switched: the old stance sole, seen from the new one (whose heading is
+        ``relative_yaw`` rad from the old one's), is at -o from its plan."""
+        c, s = math.cos(relative_yaw), math.sin(relative_yaw)
+        x, y = self.value
+        self.value = -np.array([c * x + s * y, -s * x + c * y])
+        self._target = self.value.copy()
+        self._previous = self.value.copy()
+
+    def lift_off(self) -> None:
+        """A single support starts: the swing leaves from the current offset."""
+        self._lift = self.value.copy()
+
+    def update(
+        self, *, progress: float | None, target: NDArray[np.float64], T: float, speed: float = math.inf
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The offset now and its rate (2,) each: along a quintic from lift-off to ``target`` over
+        a single support's ``progress`` τ in [0, 1), at most ``speed`` m/s; held in double support
+        (``progress`` None)."""
+        self._previous = self.value.copy()
+        if progress is not None:
+            self._target = np.asarray(target, dtype=float)
+            tau = min(max(progress, 0.0), 1.0)
+            blend = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+            step = self._lift + blend * (self._target - self._lift) - self.value
+            norm = float(np.linalg.norm(step))
+            if norm > speed * T:
+                step *= speed * T / norm
+            self.value = self.value + step
+        return self.value.copy(), (self.value - self._previous) / T
