@@ -84,17 +84,20 @@ class StateEstimator:
         q[:3] = 0.0
         q[3:FLOATING_BASE_NQ] = m.imu_orientation / np.linalg.norm(m.imu_orientation)
         sole = self._sole_ids[stance]
-        pin.framesForwardKinematics(model, data, q)
-        q[:3] = self._anchor - data.oMf[sole].translation
+        # one kinematics pass with the base at the origin: the base's position shifts positions only
+        pin.jacobianCenterOfMass(model, data, q, False)  # also the joint Jacobians
+        placements = [pin.updateFramePlacement(model, data, i) for i in self._sole_ids]
+        shift = self._anchor - placements[stance].translation
+        q[:3] = shift
         # stance sole at rest: J_lin [v_b; w_b; q̇] = 0 gives the base's linear velocity (base frame)
         v[3:FLOATING_BASE_NV] = m.imu_angular_velocity
         v[robot.idx_v] = m.v_joints
-        v[:3] = 0.0
-        jacobian = pin.computeFrameJacobian(model, data, q, sole, pin.LOCAL)[:3]
+        jacobian = pin.getFrameJacobian(model, data, sole, pin.LOCAL)[:3]
         v[:3] = np.linalg.solve(jacobian[:, :3], -jacobian[:, 3:] @ v[3:])
-        kinematics = self._kinematics(q, v)
-        zmp, normal = self._zmp(m.wrenches, kinematics.soles)
-        return RobotState(q.copy(), v.copy(), *kinematics, zmp, normal)
+        soles = tuple(pin.SE3(p.rotation.copy(), p.translation + shift) for p in placements)
+        com = data.com[0] + shift
+        zmp, normal = self._zmp(m.wrenches, soles)
+        return RobotState(q.copy(), v.copy(), com, data.Jcom @ v, soles, zmp, normal)
 
     def _kinematics(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> _Kinematics:
         model, data = self.robot.model, self._data
