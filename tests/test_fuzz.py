@@ -4,7 +4,6 @@ Whatever the input, the readers either return a valid object or raise their own 
 and the command line ends with an exit code and at most one line on stderr, never a traceback.
 """
 
-import tomllib
 import warnings
 from pathlib import Path
 
@@ -92,10 +91,6 @@ DESCRIPTION = (
 @given(data=st.data())
 def test_description_reader_raises_only_its_error(tmp_path, data):
     text = _mutate(DESCRIPTION, data)
-    try:
-        tomllib.loads(text)
-    except tomllib.TOMLDecodeError:
-        pass  # the loader must turn this into its own error too
     path = tmp_path / "robot.toml"
     path.write_text(text)
     try:

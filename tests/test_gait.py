@@ -87,7 +87,7 @@ def test_playback_in_mujoco_does_not_fall(walk):
 def test_gait_errors(scara, talos):
     with pytest.raises(jc.JacompError, match="not a biped"):
         generate_gait(scara, GaitParameters(steps=2))
-    with pytest.raises(jc.JacompError, match="IK did not reach"):
+    with pytest.raises(jc.UnreachablePlan, match="IK did not reach"):
         generate_gait(talos, GaitParameters(steps=3, length=1.0))
 
 

@@ -32,7 +32,10 @@ def test_a_signal_ends_with_one_line_and_leaves_the_old_file(tmp_path, walk, sig
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(2.5)  # importing and generating: the file is written only at the end
+    # wait until the gait's progress shows (the handlers are installed before the command runs)
+    line = process.stderr.readline()
+    assert "gait" in line, line
+    time.sleep(0.3)
     process.send_signal(sig)
     _, err = process.communicate(timeout=60)
     assert process.returncode == code

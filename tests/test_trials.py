@@ -205,6 +205,10 @@ def test_bisection_replays_its_outcomes(tmp_path):
     assert bisect(margins, [True, False]) == (0.5, None)
     assert bisect(margins, [True, False, False]) == (0.75, None)
     assert bisect(margins, [True, False, False, True]) == (None, 0.5)
+    from dataclasses import replace
+
+    narrow = replace(margins, low=0.25)
+    assert bisect(narrow, [True, True]) == (None, 0.0)  # fell at the bottom too: survived nothing
 
 
 # -- results, resume, execution --------------------------------------------------------------

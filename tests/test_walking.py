@@ -89,11 +89,15 @@ def test_estimator_state_against_the_plant_at_rest_and_on_a_slope(walks):
     walker = WalkingCompensator(robot, trajectory)
     walker.reset()
     state = walker.estimator.update(sensors.read(), 0)
-    q_true, _ = plant.state()
+    q_true, v_true = plant.state()
     R_true = pin.Quaternion(q_true[6], *q_true[3:6]).toRotationMatrix()
     R_est = pin.Quaternion(state.q[6], *state.q[3:6]).toRotationMatrix()
     assert np.linalg.norm(pin.log3(R_true.T @ R_est)) < 1e-6  # the IMU's attitude
     np.testing.assert_allclose(state.q[robot.idx_q], q_true[robot.idx_q], atol=1e-12)
+    # leg odometry: the start configuration's sole where the plant has it, on the slope
+    np.testing.assert_allclose(state.q[:3], q_true[:3], atol=0.01)
+    np.testing.assert_allclose(state.com, plant.centre_of_mass(), atol=0.01)
+    np.testing.assert_allclose(state.v[:3], v_true[:3], atol=1e-3)  # at rest
 
 
 def test_q_d_is_continuous_across_support_switches(biped_run):
@@ -269,6 +273,10 @@ def test_onset_by_bisection(walks):
     robot, trajectory = walks("biped17")
     onset = gain_onset(robot, trajectory, gain="learning_rate", upper=1.0, seeds=1, iterations=1)
     assert onset.safe == 1.0 and onset.unsafe is None and onset.tested == ((1.0, 0, 1),)
+    # Γ_P T = 4 makes the CoM task's own discrete loop unstable: a fall, then a safe half
+    onset = gain_onset(robot, trajectory, gain="gain_p", upper=1000.0, seeds=2, iterations=1)
+    assert onset.tested[0] == (1000.0, 1, 1)  # stopped at the first fall
+    assert onset.unsafe is not None and onset.safe < onset.unsafe
     with pytest.raises(jc.InvalidParameter, match="unknown gain"):
         gain_onset(robot, trajectory, gain="k", upper=1.0)
 
@@ -338,12 +346,22 @@ def test_swing_leg_outward_clears_the_stance_foot(tmp_path):
 
 
 def test_capture_adjustment_is_the_linear_inverted_pendulum_at_touchdown():
-    """Δξ e^{ωτ}: the DCM error the pendulum has when the swing foot lands, in closed form."""
+    """Δξ e^{ωτ} against the pendulum c̈ = ω² (c - p) integrated from two states to touchdown."""
     omega, tau, p = 4.7, 0.2, np.array([0.01, -0.02])
-    xi, xi_plan = np.array([0.05, 0.03]), np.array([0.02, 0.0])
-    at_touchdown = lambda x: p + (x - p) * math.exp(omega * tau)  # noqa: E731  ξ(t) = p + (ξ0 - p)e^{ωt}
-    shift = capture_adjustment(xi - xi_plan, omega=omega, remaining=tau)
-    np.testing.assert_allclose(shift, at_touchdown(xi) - at_touchdown(xi_plan), rtol=1e-12)
+
+    def dcm_at_touchdown(c, cdot, steps=20000):
+        dt = tau / steps
+        for _ in range(steps):  # semi-implicit Euler of the linear inverted pendulum
+            cdot = cdot + dt * omega**2 * (c - p)
+            c = c + dt * cdot
+        return c + cdot / omega
+
+    plan = (np.array([0.03, 0.0]), np.array([0.1, -0.05]))
+    pushed = (plan[0], plan[1] + np.array([0.15, 0.1]))  # a push: the same CoM, faster
+    dcm = lambda c, cdot: c + cdot / omega  # noqa: E731
+    shift = capture_adjustment(dcm(*pushed) - dcm(*plan), omega=omega, remaining=tau)
+    np.testing.assert_allclose(shift, dcm_at_touchdown(*pushed) - dcm_at_touchdown(*plan), atol=2e-5)
+    np.testing.assert_allclose(capture_adjustment(np.ones(2), omega=omega, remaining=0.0), 1.0)
 
 
 def test_step_adjustment_bounds():

@@ -28,6 +28,7 @@ from .errors import (
     ShapeMismatch,
     SingularJacobian,
     TrajectoryFormatError,
+    UnreachablePlan,
 )
 from .inverses import DEFAULT_K, PseudoInverse, SRInverse, pseudoinverse, sr_inverse
 from .limits import JointLimits
@@ -65,6 +66,7 @@ __all__ = [
     "Task",
     "TaskStack",
     "TrajectoryFormatError",
+    "UnreachablePlan",
     "builtin_robots",
     "load_robot",
     "load_urdf",

@@ -6,7 +6,9 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import tempfile
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -22,13 +24,27 @@ MANIFEST = "jacomp-runs.json"
 and SHA-256, so that the files of two runs in one folder can be told apart."""
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 @contextmanager
-def replacing(path: Path) -> Iterator[Path]:
-    """A temporary path next to ``path`` to write to; it replaces ``path`` when the block succeeds."""
+def replacing(path: str | Path) -> Iterator[Path]:
+    """A temporary path next to ``path`` to write to; it replaces ``path`` when the block succeeds.
+
+    The new file gets the mode a plain ``open`` would give it (mkstemp's is 0600) and is flushed
+    to the disk before the rename, so that a crash leaves the old file or the whole new one.
+    """
+    path = Path(path)
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
     os.close(handle)
     try:
         yield Path(temporary)
+        os.chmod(temporary, 0o666 & ~_umask())
+        with open(temporary, "rb") as written:
+            os.fsync(written.fileno())
         os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
@@ -38,8 +54,10 @@ def replacing(path: Path) -> Iterator[Path]:
 @contextmanager
 def staged_folder(out: str | Path, *, run: str) -> Iterator[Path]:
     """A temporary folder beside ``out`` for a run's files; when the block succeeds they all move
-    into ``out`` (replacing files of the same names) and `MANIFEST` records the run for each; when
-    it fails (an error, Ctrl-C) nothing in ``out`` changes. ``run`` names the run (the command)."""
+    into ``out`` (replacing files of the same names, with SIGINT and SIGTERM held back meanwhile)
+    and `MANIFEST` records the run of each; when the block fails (an error, Ctrl-C) nothing in
+    ``out`` changes. A crash of the machine during the moves can still leave some files new and
+    others old; the manifest then names the old run for those. ``run`` names the run."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.staging-"))
@@ -55,8 +73,17 @@ def staged_folder(out: str | Path, *, run: str) -> Iterator[Path]:
         for p in files:
             digest = hashlib.sha256(p.read_bytes()).hexdigest()
             entries[p.name] = {"run": run, "bytes": p.stat().st_size, "sha256": digest}
-            os.replace(p, out / p.name)
-        write_atomic(manifest, json.dumps({"files": dict(sorted(entries.items()))}, indent=2) + "\n")
+            os.chmod(p, 0o666 & ~_umask())
+        held = threading.current_thread() is threading.main_thread()
+        if held:
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        try:
+            for p in files:
+                os.replace(p, out / p.name)
+            write_atomic(manifest, json.dumps({"files": dict(sorted(entries.items()))}, indent=2) + "\n")
+        finally:
+            if held:
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
     finally:
         shutil.rmtree(stage, ignore_errors=True)
 

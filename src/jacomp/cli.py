@@ -919,6 +919,9 @@ def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
         for name in ("trajectory", "config")
         if isinstance(getattr(args, name, None), Path)
     ]
+    robot = getattr(args, "robot", None)
+    if isinstance(robot, str) and robot.endswith(".toml"):
+        inputs.append(Path(robot))
     outputs = [
         (f"--{name}", getattr(args, name))
         for name in ("log", "summary", "gif", "output")
@@ -928,6 +931,10 @@ def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
         for option, target in outputs:
             if target.resolve() == source.resolve():
                 raise JacompError(f"{option} {target} is the input {source}: choose another output file")
+    for i, (option, target) in enumerate(outputs):
+        for other, second in outputs[i + 1 :]:
+            if target.resolve() == second.resolve():
+                raise JacompError(f"{option} and {other} are the same file {target}: give each its own")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

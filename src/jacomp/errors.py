@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import Literal
 
 __all__ = [
     "CampaignMismatch",
@@ -19,6 +20,7 @@ __all__ = [
     "ShapeMismatch",
     "SingularJacobian",
     "TrajectoryFormatError",
+    "UnreachablePlan",
 ]
 
 
@@ -61,9 +63,15 @@ class InvalidGain(InvalidParameter):
 class JointLimitExceeded(JacompError, ValueError):
     """A command outside a joint's URDF limit (``jacomp.limits.JointLimits(policy="raise")``)."""
 
-    def __init__(self, joint: str, kind: str, value: float, limit: float) -> None:
+    def __init__(
+        self,
+        joint: str,
+        kind: Literal["position", "velocity", "reference position"],
+        value: float,
+        limit: float,
+    ) -> None:
         self.joint, self.kind, self.value, self.limit = joint, kind, value, limit
-        unit = "rad" if kind == "position" else "rad/s"
+        unit = "rad" if kind.endswith("position") else "rad/s"
         super().__init__(
             f"joint {joint!r}: the command's {kind} {value:.6g} {unit} is beyond its limit {limit:.6g} "
             f"{unit}; nothing was sent and Δq is unchanged (policy 'scale' scales the correction instead)"
@@ -85,6 +93,10 @@ class SingularJacobian(JacompError, ArithmeticError):
             f"{condition:.3g} exceeds the limit {limit:.3g}; move away from the singularity, "
             f"drop task rows, or use the SR-inverse (eq. 16)"
         )
+
+
+class UnreachablePlan(JacompError):
+    """A walking plan the robot's kinematics cannot realise (the whole-body IK's residual)."""
 
 
 class RobotModelError(JacompError):

@@ -32,7 +32,7 @@ A description is a small TOML file::
     [walking]                 # optional: walking-compensation defaults (jacomp.walking)
     feedback = "com"          # the feedback law
     learning_rate = 0.3       # any field of jacomp.walking.FeedbackGains
-    learning_rate_limit = 1.0 # measured safe limits (jacomp.walking.safety)
+    safe_learning_rate = 1.0  # a measured safe limit, safe_<gain> (jacomp.walking.safety)
 
     [mounts]                  # optional, fixed base only: base rotations (roll, pitch, yaw)
     vertical = [1.5707963267948966, 0.0, 0.0]

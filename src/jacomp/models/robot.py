@@ -18,7 +18,7 @@ from .._validation import as_vector
 from ..errors import FrameNotFound, RobotModelError
 from .packages import resolve_package_uris
 
-__all__ = ["ControlDefaults", "Robot", "load_urdf", "load_urdf_string"]
+__all__ = ["ControlDefaults", "ModelWarning", "Robot", "check_physics", "load_urdf", "load_urdf_string"]
 
 FLOATING_BASE_NQ, FLOATING_BASE_NV = 7, 6
 

@@ -155,6 +155,11 @@ def simulate(
             f"the sample period T = {T} s must be a multiple of the plant timestep {plant.timestep} s"
         )
     n_samples = round(positive(duration, "duration") / T)
+    if walker is not None and len(walker.plan) < n_samples:
+        raise InvalidParameter(
+            f"the walker's plan has {len(walker.plan)} samples, the run {n_samples}: "
+            "build the walking compensator from the trajectory that is played"
+        )
     n = robot.n_joints
     q_ref = _reference(q_t, n_samples, n, "q_t")
     v_ref = _reference(np.zeros(n) if v_t is None else v_t, n_samples, n, "v_t")

@@ -347,7 +347,8 @@ class MujocoPlant:
         mujoco.mj_forward(self.model, data)
 
     def state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """The measured state (q, v) in Pinocchio's layout (copies)."""
+        """The true state (q, v) in Pinocchio's layout (copies): the simulator's, without the
+        encoders' offsets (`joint_state` and `jacomp.sim.sensors` give what is measured)."""
         robot, data = self.robot, self.data
         q = np.empty(robot.nq)
         v = np.empty(robot.nv)
@@ -410,6 +411,8 @@ class MujocoPlant:
         far from q_d. The velocity feed-forward enters the set point, K_P (q_d + q̇_d K_D/K_P - q)
         - K_D q̇ = K_P (q_d - q) + K_D (q̇_d - q̇).
         """
+        if self.actuation != "position":
+            raise InvalidParameter("command() is for actuation='position'; this plant takes torques (step)")
         if not self._K_P.any():
             raise InvalidParameter(
                 f"{self.robot.name}: the position servos have no gains; call set_servo_gains"
@@ -420,11 +423,17 @@ class MujocoPlant:
 
     def advance(self, steps: int) -> None:
         """Run ``steps`` physics steps with the current commands (and any push due)."""
-        self._apply_pushes()
-        mujoco.mj_step(self.model, self.data, nstep=steps)
+        if not self._pushes:
+            mujoco.mj_step(self.model, self.data, nstep=steps)
+            return
+        for _ in range(steps):  # a push starts and ends on physics steps, not on control samples
+            self._apply_pushes()
+            mujoco.mj_step(self.model, self.data)
 
     def step(self, tau: ArrayLike) -> None:
         """Apply joint torques tau (n,) in N m for one physics step (``actuation="torque"``)."""
+        if self.actuation != "torque":
+            raise InvalidParameter("step(tau) is for actuation='torque'; this plant's servos take command()")
         self.data.ctrl[self._act] = tau
         self._apply_pushes()
         mujoco.mj_step(self.model, self.data)

@@ -24,7 +24,8 @@ if TYPE_CHECKING:
 __all__ = ["EDGE", "FALL_HEIGHT_RATIO", "FALL_TILT", "Playback", "play"]
 
 FALL_HEIGHT_RATIO = 0.6
-"""The robot has fallen when its base is lower than this fraction of its initial height..."""
+"""The robot has fallen when its base is lower than this fraction of its initial height above
+the floor (along the floor's normal, so that walking down a slope is not a fall)..."""
 
 FALL_TILT = math.radians(45.0)
 """... or its torso (the base if the description names no torso) is tilted more than this, rad."""
@@ -83,14 +84,18 @@ class Playback(NamedTuple):
 class _FallDetector:
     """Base below `FALL_HEIGHT_RATIO` of its start height, or torso tilted beyond `FALL_TILT`."""
 
-    def __init__(self, robot: Robot, plant: MujocoPlant, start_height: float) -> None:
-        self.floor = FALL_HEIGHT_RATIO * start_height
+    def __init__(self, robot: Robot, plant: MujocoPlant) -> None:
+        self._normal = plant.floor_rotation[:, 2]  # heights are along the floor's normal
+        self.floor = FALL_HEIGHT_RATIO * self._height(plant)
         frame = robot.frames.get("torso", robot.frames.get("base"))
         self._torso = frame if frame in plant.site_names else None
         self._cos_limit = math.cos(FALL_TILT)
 
+    def _height(self, plant: MujocoPlant) -> float:
+        return float(self._normal @ plant.data.qpos[:3])  # free joint first in qpos
+
     def __call__(self, plant: MujocoPlant) -> bool:
-        if plant.data.qpos[2] < self.floor:  # free joint first in qpos
+        if self._height(plant) < self.floor:
             return True
         if self._torso is None:
             return False
@@ -122,7 +127,7 @@ def play(
     plant = plant if plant is not None else MujocoPlant(robot)
     start = trajectory.configurations(robot)[0]
     plant.place(start)
-    fallen = _FallDetector(robot, plant, plant.data.qpos[2]) if robot.floating_base else None
+    fallen = _FallDetector(robot, plant) if robot.floating_base else None
     begin = time.perf_counter()
     log = simulate(
         plant,
@@ -164,7 +169,7 @@ def play(
         fell=fell,
         simulated=float(len(log) * trajectory.period),
         wall=wall,
-        fall_time=float(log["t"][-1]) if fell else None,
+        fall_time=float(log["t"][-1] + trajectory.period) if fell else None,  # seen after the sample
         com_error_max=com_error,
         base_error_final=base_error,
     )

@@ -7,6 +7,7 @@ real robot would, never the simulator's state.
 
 from __future__ import annotations
 
+import dataclasses
 from collections import deque
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -15,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .._validation import non_negative
+from .._validation import non_negative, positive
 from ..errors import InvalidParameter
 from .plant import IMU_SITE, MujocoPlant
 
@@ -65,17 +66,10 @@ class SensorModel:
     """Latency of every signal, s; rounded to whole control samples."""
 
     def __post_init__(self) -> None:
-        for name in (
-            "encoder_noise",
-            "encoder_velocity_noise",
-            "gyro_noise",
-            "accelerometer_noise",
-            "orientation_noise",
-            "force_noise",
-            "torque_noise",
-            "delay",
-        ):
-            object.__setattr__(self, name, non_negative(getattr(self, name), f"sensor {name}"))
+        for field in dataclasses.fields(self):
+            object.__setattr__(
+                self, field.name, non_negative(getattr(self, field.name), f"sensor {field.name}")
+            )
 
 
 class Sensors:
@@ -89,7 +83,8 @@ class Sensors:
     ) -> None:
         if not plant.robot.floating_base:
             raise InvalidParameter(f"{plant.robot.name} has a fixed base: it has no IMU or sole sensors")
-        self.plant, self.T = plant, T
+        self.plant, self.T = plant, positive(T, "T (sample period, s)")
+        self._seed = seed
         self.model = SensorModel() if model is None else model
         delay = self.model.delay / T
         if abs(delay - round(delay)) > 1e-6:
@@ -102,21 +97,15 @@ class Sensors:
         roles = ("left_sole", "right_sole")
         self._ft = [(plant.sensor(f"{r}_force"), plant.sensor(f"{r}_torque")) for r in roles]
         self._noisy = any(
-            getattr(self.model, name) > 0
-            for name in (
-                "encoder_noise",
-                "encoder_velocity_noise",
-                "gyro_noise",
-                "accelerometer_noise",
-                "orientation_noise",
-                "force_noise",
-                "torque_noise",
-            )
+            getattr(self.model, field.name) > 0
+            for field in dataclasses.fields(self.model)
+            if field.name != "delay"
         )
 
     def reset(self) -> None:
-        """Forget the delayed samples (a new run)."""
+        """A new run: forget the delayed samples and restart the noise from the seed."""
         self._buffer.clear()
+        self._rng = np.random.default_rng(self._seed)
 
     def read(self) -> Measurement:
         """The measurement seen now: taken ``delay`` ago (the oldest one at the start of a run)."""

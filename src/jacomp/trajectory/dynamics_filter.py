@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import InvalidParameter, ShapeMismatch
+from ..errors import InvalidParameter, ShapeMismatch, UnreachablePlan
 from ..models.robot import Robot
 from .preview import PreviewController
 from .zmp import ZmpResidual, multibody_zmp, zmp_residual
@@ -88,7 +88,10 @@ def filter_com(
     mean_square = float(np.mean(np.sum((p - p_ref) ** 2, axis=1)))
     for _ in range(iterations):
         c_new = c + preview.track(p_ref - p, com0=np.zeros(2)).com
-        q_new = realise(c_new)
+        try:
+            q_new = realise(c_new)
+        except UnreachablePlan:  # the corrected CoM is out of reach: keep the last good pass
+            break
         p_new = multibody_zmp(robot, q_new, T)
         mean_square_new = float(np.mean(np.sum((p_new - p_ref) ** 2, axis=1)))
         if mean_square_new >= mean_square:

@@ -16,7 +16,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from ..compensator import DEFAULT_T
-from ..errors import InvalidParameter, JacompError
+from ..errors import InvalidParameter, JacompError, UnreachablePlan
 from ..models.robot import Robot
 from .dynamics_filter import DEFAULT_ITERATIONS, filter_com
 from .files import Trajectory
@@ -92,7 +92,7 @@ def _whole_body(
         q_all[k] = q
         on_sample()
     if worst > 1e-4:
-        raise JacompError(
+        raise UnreachablePlan(
             f"whole-body IK did not reach the plan (residual {worst:.2g}); the walk is too demanding "
             f"for {robot.name}: shorten the steps, lower the clearance or lengthen the duration"
         )
@@ -201,7 +201,13 @@ def generate_gait(
         metadata=metadata,
     )
     return Gait(
-        trajectory, footplan, samples, preview, max(ik_residuals), filtered.residual, filtered.residuals
+        trajectory,
+        footplan,
+        samples,
+        preview,
+        ik_residuals[filtered.iterations],  # the IK of the kept pass
+        filtered.residual,
+        filtered.residuals,
     )
 
 

@@ -3,8 +3,9 @@
 For each seed (a plant drawn from the margins' errors, the same for every controller) the
 size of one disturbance (payload fraction, slope angle or push Δv) is bisected on
 [low, high]: first ``high`` (surviving it ends the search: the margin is at least ``high``),
-then ``low`` (falling there too ends it: the margin is ``low``), then ``iterations`` halvings
-of the bracket. The margin is the largest size seen to survive. Survival need not be monotone
+then ``low`` (falling there too ends it: the robot survived no size of the range, and its margin
+is 0, below the range), then ``iterations`` halvings of the bracket. The margin is the largest
+size seen to survive. Survival need not be monotone
 in the size; bisection finds one transition in the bracket.
 """
 
@@ -75,7 +76,7 @@ def bisect(margins: Margins, falls: Sequence[bool]) -> Bisection:
     if len(falls) == 1:
         return Bisection(margins.low, None)
     if falls[1]:
-        return Bisection(None, margins.low)
+        return Bisection(None, 0.0)  # no size of the range survived
     low, high = margins.low, margins.high
     for k in range(margins.iterations):
         middle = 0.5 * (low + high)

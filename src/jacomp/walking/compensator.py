@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from .._validation import non_negative
 from ..compensator import Compensator, Correction
-from ..errors import InvalidParameter
+from ..errors import InvalidParameter, RobotModelError
 from ..inverses import Inverse, SRInverse
 from ..models.robot import Robot
 from ..sim.sensors import Measurement
@@ -100,6 +100,10 @@ class WalkingCompensator:
     that much wider than planned, so that a swing foot clears a stance foot it would strike.
     ``stepping`` (a `StepAdjustment`) moves the landing point of each swing toward where the
     measured DCM says the robot must land (`jacomp.walking.stepping`), for pushes.
+
+    After a step that raises (a non-finite input, a joint limit with policy ``"raise"``), the
+    command of that sample was not given but the estimator and the laws have taken the sample in:
+    call `reset` before the walk goes on.
     """
 
     def __init__(
@@ -114,6 +118,15 @@ class WalkingCompensator:
         swing_outward: float = 0.0,
         stepping: StepAdjustment | None = None,
     ) -> None:
+        if (
+            not robot.floating_base
+            or robot.sole_size is None
+            or not {"left_sole", "right_sole"} <= set(robot.frames)
+        ):
+            raise RobotModelError(
+                f"{robot.name}: walking compensation needs a floating base, left_sole and right_sole frame "
+                "roles and a [soles] size in its description"
+            )
         self.robot = robot
         self.swing_outward = non_negative(swing_outward, "swing_outward (m)")
         if stepping is not None and not isinstance(stepping, StepAdjustment):
@@ -261,10 +274,7 @@ class WalkingCompensator:
         away = -1.0 if stance == 0 else 1.0
         target = np.array([0.0, away * self.swing_outward])
         if single and self.stepping is not None and progress < 1.0 - self.stepping.freeze:
-            c, s = stance_sole.rotation[0, 0], stance_sole.rotation[1, 0]  # its heading
-            heading = math.atan2(s, c)
-            c, s = math.cos(heading), math.sin(heading)
-            local = np.array([c * dcm_error[0] + s * dcm_error[1], -s * dcm_error[0] + c * dcm_error[1]])
+            local = _turn(dcm_error, -_heading(stance_sole))  # into the stance sole's frame
             remaining = self._swing_remaining[k] * self.stepping.horizon
             gains = np.array([self.stepping.gain, self.stepping.lateral_gain])
             shift = gains * capture_adjustment(local, omega=self.plan.omega, remaining=remaining)
@@ -333,14 +343,9 @@ class WalkingCompensator:
         sole = pin.updateFramePlacement(model, data, self._sole_ids[stance])
         commanded = sole.rotation.T @ (com - sole.translation)
         planned_sole = self.plan.soles[stance, k]
-        c, s = math.cos(planned_sole[3]), math.sin(planned_sole[3])
-        offset = self.plan.com[k, :2] - planned_sole[:2]
-        planned = np.array([c * offset[0] + s * offset[1], -s * offset[0] + c * offset[1]])
-        yaw = math.atan2(stance_sole.rotation[1, 0], stance_sole.rotation[0, 0])
-        c, s = math.cos(yaw), math.sin(yaw)
-        error = planned - commanded[:2]
-        rotate = lambda v: np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])  # noqa: E731
-        return rotate(error), rotate(commanded[:2])
+        planned = _turn(self.plan.com[k, :2] - planned_sole[:2], -planned_sole[3])
+        heading = _heading(stance_sole)
+        return _turn(planned - commanded[:2], heading), _turn(commanded[:2], heading)
 
     def _relative_pose(self, stance: int, q_joints: NDArray[np.float64]) -> pin.SE3:
         model, data, q = self.robot.model, self._data, self._q_model
@@ -371,19 +376,27 @@ def _single_supports(plan: WalkPlan) -> tuple[NDArray[np.float64], ...]:
         stance = int(plan.support[k])
         touchdown = min(end, n - 1)
         x, y, _, yaw = plan.soles[stance, touchdown]
-        other = plan.soles[1 - stance, touchdown, :2] - np.array([x, y])
-        c, s = math.cos(yaw), math.sin(yaw)
-        landing[k:end] = [c * other[0] + s * other[1], -s * other[0] + c * other[1]]
+        landing[k:end] = _turn(plan.soles[1 - stance, touchdown, :2] - np.array([x, y]), -yaw)
         k = end
     return progress, remaining, landing
+
+
+def _heading(placement: pin.SE3) -> float:
+    """Yaw of a frame's x axis in the world's horizontal plane, rad."""
+    return math.atan2(placement.rotation[1, 0], placement.rotation[0, 0])
+
+
+def _turn(vector: NDArray[np.float64], yaw: float) -> NDArray[np.float64]:
+    """The horizontal ``vector`` (2,) rotated by ``yaw`` rad."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]])
 
 
 class _Carry:
     """Carries plan points from the planned stance sole onto the measured one (position, yaw)."""
 
     def __init__(self, planned: NDArray[np.float64], measured: pin.SE3) -> None:
-        yaw = math.atan2(measured.rotation[1, 0], measured.rotation[0, 0]) - planned[3]
-        c, s = math.cos(yaw), math.sin(yaw)
+        c, s = math.cos(_heading(measured) - planned[3]), math.sin(_heading(measured) - planned[3])
         self._rotation = np.array([[c, -s], [s, c]])
         self._planned = planned[:2]
         self._measured = measured.translation[:2]

@@ -36,16 +36,17 @@ robot is the slow learning one.
   r = c_meas - (c_ref + o). It shifts the CoM forward uphill on a slope (Sec. II's example) and
   removes the servos' sag and the encoders' offsets as far as the kinematics see them.
 - ``zmp``: ZMP feedback through the CoG (Sec. II, after Sugihara, Nakamura and Inoue, ICRA
-  2002), r = p_meas - (p_ref + o) with the ZMP of the sole F/T sensors: the reference CoG
-  velocity is the plan's plus that of the learnt shift. It also sees what the kinematics cannot
+  2002), r = p_meas - (p_ref + o) with the ZMP of the sole F/T sensors: the reference CoG moves
+  by the learnt shift (its velocity stays the plan's; the shift changes by steps that the CoM
+  task spreads over 1/Γ_P). It also sees what the kinematics cannot
   (mass errors, payloads): the CoM moves until the measured ZMP follows the plan on average.
 - ``dcm``: ``zmp`` plus divergent-component-of-motion feedback within the step (Englsberger,
   Ott and Albu-Schäffer, IEEE T-RO 2015; Kajita et al., IROS 2010): ξ = c + ċ/ω, the commanded
   ZMP p_c = p_ref + (1 + k_ξ/ω)(ξ - ξ_ref) clipped to the support polygon, and the CoM reference
   shifted by δ, which follows the linear inverted pendulum with that ZMP relative to the plan,
   δ̈ = ω² (δ - (p_c - p_ref)), with a leak at the rate Γ_P that brings δ back to zero; |δ| is
-  bounded by ``offset_limit`` too. For disturbances within a step (pushes); see issue 12 for
-  stepping.
+  bounded by ``offset_limit`` too. For disturbances within a step (pushes); moving the swing foot
+  is `jacomp.walking.stepping`.
 """
 
 from __future__ import annotations
@@ -59,11 +60,11 @@ from typing import Literal, NamedTuple, get_args
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import ConvexHull
 
 from .._validation import non_negative, positive
 from ..errors import InvalidParameter, RobotModelError
 from ..models.robot import Robot
+from ..support import convex_hull, polygon_margin
 
 __all__ = [
     "DEFAULT_FEEDBACK",
@@ -79,7 +80,8 @@ __all__ = [
 
 DEFAULT_FEEDBACK = "com"
 """The law used when neither the caller nor the robot description names one: the paper's. The
-ZMP laws made Talos fall more often than open loop (docs/walking.md)."""
+descriptions choose per robot (Talos: ``zmp``, whose F/T ZMP sees through encoder offsets that
+mislead the ``com`` law's kinematic CoM; docs/walking.md)."""
 
 SAFE_PREFIX = "safe_"
 """``[walking] safe_<gain>`` in a description: the measured safe limit of that gain."""
@@ -265,7 +267,7 @@ class FeedbackLaw:
             measured, planned = (com, com_plan) if self.feedback == "com" else (zmp, zmp_plan)
             residual = measured - (planned + offset)
             if not np.isfinite(residual).all():
-                pass
+                residual = None  # no contact force to measure a ZMP from
             elif window == 2:
                 self._disturbance += self._standing_gain * (residual - self._disturbance)
             else:
@@ -303,10 +305,9 @@ class FeedbackLaw:
 
 def _clip_to_polygon(point: NDArray[np.float64], corners: NDArray[np.float64]) -> NDArray[np.float64]:
     """The nearest point of the convex hull of ``corners`` (k, 2) to ``point`` (2,)."""
-    hull = ConvexHull(corners)
-    if (hull.equations[:, :2] @ point + hull.equations[:, 2] <= 0).all():
+    if polygon_margin(corners, point) >= 0.0:
         return point
-    vertices = corners[hull.vertices]
+    vertices = convex_hull(corners)
     best, best_distance = point, math.inf
     for a, b in zip(vertices, np.roll(vertices, -1, axis=0)):
         edge = b - a

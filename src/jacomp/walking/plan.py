@@ -75,6 +75,21 @@ class WalkPlan:
         )
         ground = float(np.mean(soles[:, 0, 2]))
         height = float(np.mean(com[:, 2]) - ground)
+        support, contact = plan["plan_support"], np.stack([plan[f"plan_{s}_contact"] for s in SIDES])
+        source = trajectory.metadata.get("source", "<trajectory>")
+        problem = None
+        if not height > 0:
+            problem = f"the planned CoM is not above the soles (height {height:.3g} m)"
+        elif not np.isin(support, (0.0, 1.0)).all():
+            problem = "plan_support must be 0 (left) or 1 (right) at every sample"
+        elif not np.isin(contact, (0.0, 1.0)).all():
+            problem = "plan_left_contact and plan_right_contact must be 0 or 1"
+        elif not (contact > 0.5).any(axis=0).all():
+            problem = "the plan has samples with no sole on the ground (a walk, not a run, is expected)"
+        elif not (contact[np.rint(support).astype(int), np.arange(len(support))] > 0.5).all():
+            problem = "the plan's stance sole (plan_support) is off the ground at some samples"
+        if problem is not None:
+            raise TrajectoryFormatError(source, f"walking plan: {problem}")
         return cls(
             T=T,
             com=com,
@@ -94,8 +109,9 @@ class WalkPlan:
         return self.com[k, :2] + self.com_velocity[k, :2] / self.omega
 
     def single_support_midpoints(self) -> NDArray[np.intp]:
-        """Sample index of the middle of each single-support phase, in order."""
-        both = self.contact.all(axis=0)
-        starts = np.flatnonzero(both[:-1] & ~both[1:]) + 1
-        ends = np.flatnonzero(~both[:-1] & both[1:]) + 1
-        return ((starts + ends[: len(starts)]) // 2).astype(np.intp)
+        """Sample index of the middle of each single-support phase, in order (a phase at either
+        end of the walk counts from the first or to the last sample)."""
+        both = np.concatenate([[True], self.contact.all(axis=0), [True]])
+        starts = np.flatnonzero(both[:-1] & ~both[1:])
+        ends = np.flatnonzero(~both[:-1] & both[1:])
+        return ((starts + ends - 1) // 2).astype(np.intp)

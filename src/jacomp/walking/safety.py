@@ -37,7 +37,7 @@ class Onset(NamedTuple):
     unsafe: float | None
     """Smallest value at which one fell (None if even the upper bound was safe)."""
     tested: tuple[tuple[float, int, int], ...]
-    """(value, falls, walks) for every value tried, in order."""
+    """(value, falls, walks) for every value tried, in order (a value stops at its first fall)."""
 
 
 def gain_onset(
@@ -65,7 +65,7 @@ def gain_onset(
 
     def falls(value: float) -> int:
         gains = dataclasses.replace(base, **{gain: value})
-        count = 0
+        count, walked = 0, 0
         for seed in range(seeds):
             rng = np.random.default_rng(seed)
             scale = {b: float(rng.uniform(1 - spread, 1 + spread)) for b in bodies}
@@ -73,11 +73,12 @@ def gain_onset(
             walker = WalkingCompensator(robot, trajectory, feedback=feedback, gains=gains)
             fell = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker).fell
             count += fell
+            walked += 1
             if on_walk is not None:
                 on_walk(value, seed, fell)
             if fell:
                 break  # one fall is enough to call the value unsafe
-        tested.append((value, count, seeds))
+        tested.append((value, count, walked))
         return count
 
     if not falls(upper):
