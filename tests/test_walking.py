@@ -69,6 +69,16 @@ def test_compensated_nominal_walks_stay_up(walks, name, feedback):
     assert result.base_error_final < 0.06
 
 
+def test_landing_attitude_on_a_nominal_walk(walks):
+    robot, trajectory = walks("biped17")
+    gains = FeedbackGains.for_robot(robot, landing_gain=5.0)
+    result = play(
+        robot, trajectory, JointPD(robot), walker=WalkingCompensator(robot, trajectory, gains=gains)
+    )
+    assert not result.fell
+    assert result.com_error_max < 0.05
+
+
 def test_estimated_base_and_zmp_follow_the_ground_truth(biped_run):
     _, _, _, result = biped_run
     log = result.log
@@ -192,6 +202,7 @@ def test_walk_plan_needs_the_plan_columns(walks):
         ({"lateral_learning_rate": -0.1}, "lateral_learning_rate"),
         ({"offset_limit": math.inf}, "offset_limit"),
         ({"posture_gain": math.nan}, "posture_gain"),
+        ({"landing_gain": -1.0}, "landing_gain"),
     ],
 )
 def test_bad_gains_are_refused(kwargs, match):

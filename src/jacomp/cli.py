@@ -312,7 +312,14 @@ def _walker(args: argparse.Namespace, robot, trajectory, plant):
 
     overrides = {
         name: getattr(args, name)
-        for name in ("gain_p", "learning_rate", "lateral_learning_rate", "offset_limit", "posture_gain")
+        for name in (
+            "gain_p",
+            "learning_rate",
+            "lateral_learning_rate",
+            "offset_limit",
+            "posture_gain",
+            "landing_gain",
+        )
         if getattr(args, name) is not None
     }
     estimator = GroundTruth(robot, plant) if args.ground_truth else None
@@ -748,6 +755,9 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("--lateral-learning-rate", type=FRACTION, help="sideways learning rate, 0..1")
     play.add_argument("--offset-limit", type=_number(0.0, 0.5), help="largest CoM offset, m")
     play.add_argument("--posture-gain", type=_number(0.0, 1e3), help="null-space return of Δq to zero, 1/s")
+    play.add_argument(
+        "--landing-gain", type=_number(0.0, 1e3), help="swing sole landing attitude gain, 1/s (0: off)"
+    )
     play.add_argument(
         "--ground-truth",
         action="store_true",

@@ -42,6 +42,7 @@ from .feedback import (
     default_feedback,
     warn_above_limits,
 )
+from .landing import LOADED_RATIO, LandingAttitude
 from .plan import WalkPlan
 from .stepping import StepAdjustment, SwingOffset, capture_adjustment
 
@@ -172,6 +173,10 @@ class WalkingCompensator:
         self._first_step = int(lifted[0]) if lifted.size else len(self.plan)
         self._swing_progress, self._swing_remaining, self._planned_landing = _single_supports(self.plan)
         self._swing = SwingOffset()
+        self._landing = LandingAttitude(gain=self.gains.landing_gain, T=self.T)
+        self._loaded_force = LOADED_RATIO * float(
+            sum(i.mass for i in robot.model.inertias) * -robot.model.gravity.linear[2]
+        )
         self._stepping_target = np.zeros(2)
         self._dcm_error, self._commanded_previous, self._dcm_stance = np.zeros(2), np.zeros(2), -1
         self._carry_shift = np.zeros(2)
@@ -193,6 +198,7 @@ class WalkingCompensator:
             compensator.reset()
         self.law.reset()
         self._swing.reset()
+        self._landing.reset()
         self._stepping_target = np.zeros(2)
         self._dcm_error, self._commanded_previous, self._dcm_stance = np.zeros(2), np.zeros(2), -1
         self._carry_shift = np.zeros(2)
@@ -209,6 +215,7 @@ class WalkingCompensator:
         if switched:  # hand Δq over: q_d is continuous across the switch
             self._compensators[stance].reset(dq=self._compensators[self._stance].dq)
             self._swing.switch(float(plan.soles[stance, k, 3] - plan.soles[self._stance, k, 3]))
+            self._landing.switch()
         state = self.estimator.update(measurement, stance)
         carry = _Carry(plan.soles[stance, k], state.soles[stance])
         if switched:  # the plan is carried from another sole now: no jump in the reference
@@ -244,9 +251,16 @@ class WalkingCompensator:
             stance, k, self._dcm_disturbance(stance, dcm, commanded, state), state.soles[stance]
         )
         outward = np.array([offset[0], offset[1], 0.0])
-        error = self._relative_error(stance, q_t, compensator.dq, state.soles[stance], outward)
+        swing = 1 - stance if np.isfinite(self._swing_progress[k]) else None
+        tilt_rate = self._landing.update(
+            state.soles, swing=swing, loaded=state.normal_force > self._loaded_force
+        )
+        error = self._relative_error(
+            stance, q_t, compensator.dq, state.soles[stance], outward, self._landing.value
+        )
         velocity = CONSTRAINT_GAIN * error
         velocity[:3] += state.soles[stance].rotation @ np.array([offset_rate[0], offset_rate[1], 0.0])
+        velocity[3:5] += tilt_rate
         self._constraints[stance].set_velocity(velocity)
         correction = compensator.step(q_t=q_t, v_t=v_t, q_a=state.q, v_a=state.v)
         return WalkCorrection(
@@ -297,13 +311,18 @@ class WalkingCompensator:
         dq: NDArray[np.float64],
         stance_sole: pin.SE3,
         outward: NDArray[np.float64],
+        tilt: NDArray[np.float64],
     ) -> NDArray[np.float64]:
-        """Pose of the other sole relative to the stance sole at q_t (shifted ``outward``) minus at
-        q_t + Δq (6,), in world-aligned axes (position m, rotation vector rad)."""
+        """Pose of the other sole relative to the stance sole at q_t (shifted ``outward``, m in the
+        stance sole's frame, and tilted by ``tilt``, rad about world x and y) minus at q_t + Δq
+        (6,), in world-aligned axes (position m, rotation vector rad)."""
+        rotation = stance_sole.rotation
         planned = self._relative_pose(stance, q_t)
         planned.translation = planned.translation + outward
+        if tilt.any():
+            turn = rotation.T @ pin.exp3(np.array([tilt[0], tilt[1], 0.0])) @ rotation
+            planned.rotation = turn @ planned.rotation
         commanded = self._relative_pose(stance, q_t + dq)
-        rotation = stance_sole.rotation
         return np.concatenate(
             [
                 rotation @ (planned.translation - commanded.translation),

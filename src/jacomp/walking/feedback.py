@@ -113,6 +113,8 @@ class FeedbackGains:
     """Largest |o| and |δ|, m."""
     posture_gain: float = 0.5
     """Rate at which Δq returns to zero in the null space of the stack, 1/s."""
+    landing_gain: float = 0.0
+    """K_L of the swing sole's landing attitude (`jacomp.walking.landing`), 1/s; 0: off."""
 
     @classmethod
     def for_robot(cls, robot: Robot, **overrides: float) -> FeedbackGains:
@@ -142,7 +144,7 @@ class FeedbackGains:
 
     def __post_init__(self) -> None:
         positive(self.gain_p, "gain_p (Gamma_P, 1/s)")
-        for name in ("gain_d", "gain_dcm", "offset_limit", "posture_gain"):
+        for name in ("gain_d", "gain_dcm", "offset_limit", "posture_gain", "landing_gain"):
             non_negative(getattr(self, name), name)
         for name in ("learning_rate", "lateral_learning_rate"):
             rate = non_negative(getattr(self, name), name)
