@@ -226,8 +226,11 @@ class WalkingCompensator:
         com_plan = carry.point(plan.com[k, :2]) + self._carry_shift
         zmp_plan = carry.point(plan.zmp[k])
         dcm_plan = carry.point(plan.dcm(k))
-        on_ground = [state.soles[i] for i in (0, 1) if plan.contact[i, k]]
-        corners = np.vstack([sole_corners(self.robot, s)[:, :2] for s in on_ground])
+        if self.law.feedback == "dcm":  # the only law that clips to the support polygon
+            on_ground = [state.soles[i] for i in (0, 1) if plan.contact[i, k]]
+            corners = np.vstack([sole_corners(self.robot, s)[:, :2] for s in on_ground])
+        else:
+            corners = np.empty((0, 2))
         phase = self._phase(stance, k)
         reference = self.law.reference(
             phase,

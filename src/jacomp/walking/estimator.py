@@ -16,7 +16,6 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..errors import NonFiniteValue
 from ..models.robot import FLOATING_BASE_NQ, FLOATING_BASE_NV, Robot
 from ..sim.plant import MujocoPlant
 from ..sim.sensors import Measurement
@@ -94,10 +93,9 @@ class StateEstimator:
         v[3:FLOATING_BASE_NV] = m.imu_angular_velocity
         v[robot.idx_v] = m.v_joints
         jacobian = pin.getFrameJacobian(model, data, sole, pin.LOCAL)[:3]
-        try:
-            v[:3] = np.linalg.solve(jacobian[:, :3], -jacobian[:, 3:] @ v[3:])
-        except np.linalg.LinAlgError:  # J_lin of the base is a rotation: singular only on nonsense
-            raise NonFiniteValue(f"the stance sole's Jacobian is singular at {m.time:.3f} s") from None
+        # the base's block of J_lin is the rotation from the base to the sole frame: its inverse
+        # is its transpose
+        v[:3] = jacobian[:, :3].T @ (-jacobian[:, 3:] @ v[3:])
         soles = tuple(pin.SE3(p.rotation.copy(), p.translation + shift) for p in placements)
         com = data.com[0] + shift
         zmp, normal = self._zmp(m.wrenches, soles)

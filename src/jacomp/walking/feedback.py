@@ -258,7 +258,8 @@ class FeedbackLaw:
 
         Arguments are (2,) world-frame vectors: the plan's CoM, CoM velocity and ZMP, the
         estimated CoM and CoM velocity, the measured ZMP (NaN without contact), and
-        ``support`` the corners (k, 2) of the support polygon of the soles on the ground.
+        ``support`` the corners (k, 2) of the support polygon of the soles on the ground (read
+        by ``dcm`` only).
         """
         window = 2 if not phase.walking else (phase.stance if phase.single_support else -1)
         if window != self._window:

@@ -42,11 +42,12 @@ MAX_TILT = math.radians(6.0)
 def tilt(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
     """Roll and pitch (2,), rad, of a sole frame's rotation: the world x, y components of the
     rotation vector that takes the world's vertical to the sole's normal."""
-    normal = rotation[:, 2]
-    axis = np.cross([0.0, 0.0, 1.0], normal)  # sin(angle) times the unit axis
-    s = float(np.linalg.norm(axis))
-    angle = math.atan2(s, float(normal[2]))
-    return axis[:2] * (angle / s) if s > 0.0 else np.zeros(2)
+    n_x, n_y, n_z = float(rotation[0, 2]), float(rotation[1, 2]), float(rotation[2, 2])
+    s = math.hypot(n_x, n_y)  # sin of the angle; the axis is z × n / s = (-n_y, n_x) / s
+    if s == 0.0:
+        return np.zeros(2)
+    scale = math.atan2(s, n_z) / s
+    return np.array([-n_y * scale, n_x * scale])
 
 
 class LandingAttitude:
@@ -77,12 +78,14 @@ class LandingAttitude:
     ) -> NDArray[np.float64]:
         """δ̇ (2,), rad/s, after one sample: the soles' estimated placements, the swinging sole
         (None in double support) and which soles bear weight."""
+        if self.gain == 0.0:
+            return np.zeros(2)
         if self._floor is None:  # a walk starts standing on both soles
             self._floor = np.array([tilt(sole.rotation) for sole in soles])
         for i in np.flatnonzero(loaded):
             if i != swing:
                 self._floor[i] += self._blend * (tilt(soles[i].rotation) - self._floor[i])
-        if swing is None or self.gain == 0.0:
+        if swing is None:
             return np.zeros(2)
         error = tilt(soles[swing].rotation) - self._floor[swing]
         previous = self.value.copy()
