@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean osmesa
+.PHONY: demo test quick lint bench clean osmesa
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,6 +17,10 @@ demo: $(STAMP) osmesa
 
 test: $(STAMP) lint osmesa
 	$(BIN)/python -m pytest -q
+
+# Fast feedback while developing: everything but the tests marked slow (simulations, gaits, CLI runs).
+quick: $(STAMP)
+	$(BIN)/python -m pytest -q -x -m "not slow"
 
 # Offscreen rendering without a GPU (animations): Debian's OSMesa. Skipped where it cannot be
 # installed; the commands that render then say so and go on.

@@ -36,6 +36,7 @@ def test_jacobians_along_match_the_stack_at_samples(biped, walk):
         np.testing.assert_allclose(J[index], stack.jacobian(q[index]), atol=1e-12)
 
 
+@pytest.mark.slow
 def test_analysis_series_against_numpy(biped, walk):
     analysis = analyze_trajectory(biped, walk, task_sets=["com:xy,swing_sole:xyz", "com:xy"])
     J = jacobians_along(biped, walk, "com:xy,swing_sole:xyz")
@@ -77,6 +78,7 @@ def test_a_constant_trajectory_has_no_difference(biped):
     np.testing.assert_array_equal(analysis.series["delta"], 0.0)
 
 
+@pytest.mark.slow
 def test_report_is_self_contained_with_every_series(biped, walk, tmp_path):
     analysis = analyze_trajectory(biped, walk, task_sets=["com:xy,swing_sole:xyz", "com:xy"])
     report = write_report(analysis, tmp_path / "report")

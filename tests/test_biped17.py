@@ -267,6 +267,7 @@ def test_no_self_contact_and_only_the_feet_on_the_floor(biped):
     assert touching == {"left_foot", "right_foot"} and data.ncon == 8  # four corners per foot
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("contacts", ["soles", "model"])
 def test_stands_for_three_seconds_under_joint_pd(biped, contacts):
     assert biped.control[:2] == (K_P, K_D)

@@ -7,6 +7,7 @@ import pytest
 from jacomp.cli import main
 
 
+@pytest.mark.slow
 def test_demo_writes_a_csv_and_a_png_per_experiment(tmp_path, capsys):
     assert main(["demo", "-o", str(tmp_path / "out")]) == 0
     printed = capsys.readouterr().out
@@ -21,6 +22,7 @@ def test_demo_writes_a_csv_and_a_png_per_experiment(tmp_path, capsys):
         assert len(rows) == 1 + 750  # one row per 4 ms sample over 3 s
 
 
+@pytest.mark.slow
 def test_scara_options_reach_the_experiment(tmp_path, capsys):
     assert main(["scara", "hip-shift", "-o", str(tmp_path), "--gamma-p", "8", "--duration", "1.5"]) == 0
     with (tmp_path / "hip-shift.csv").open() as handle:
@@ -42,6 +44,7 @@ def test_bad_input_is_a_one_line_error(tmp_path, capsys, args, message):
     assert message in err and err.count("\n") == 1 and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_console_script_exit_code_without_traceback(tmp_path):
     run = subprocess.run(
         [sys.executable, "-m", "jacomp", "scara", "foot-out", "--k", "-1", "-o", str(tmp_path)],
@@ -58,6 +61,7 @@ def test_robots_lists_the_builtins(capsys):
     assert "scara4" in out and "talos" in out and "left_sole_link" in out
 
 
+@pytest.mark.slow
 def test_gait_check_and_play_commands(tmp_path, capsys):
     walk = tmp_path / "walk.csv"
     assert main(["gait", "biped17", "--steps", "4", "--length", "0.05", "-o", str(walk)]) == 0
@@ -81,6 +85,7 @@ def test_gait_check_and_play_commands(tmp_path, capsys):
     assert log.read_text().splitlines()[0].startswith("t,left_hip_yaw")
 
 
+@pytest.mark.slow
 def test_play_renders_an_animation(tmp_path, capsys):
     walk = tmp_path / "walk.npz"
     assert main(["gait", "biped17", "--steps", "2", "--no-plots", "-o", str(walk)]) == 0
@@ -110,6 +115,7 @@ def test_check_reports_a_bad_file_with_its_line(tmp_path, capsys):
     assert err.startswith("jacomp: error:") and "bad.csv" in err
 
 
+@pytest.mark.slow
 def test_analyze_writes_the_report(tmp_path, capsys):
     from jacomp.trajectory.database import open_database
 
@@ -126,6 +132,7 @@ def test_analyze_writes_the_report(tmp_path, capsys):
     }
 
 
+@pytest.mark.slow
 def test_analyze_a_fixed_base_robot_needs_tasks(tmp_path, capsys):
     import numpy as np
 
@@ -149,6 +156,7 @@ def test_stability_command(capsys):
     assert "UNSTABLE" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_scara_limiter_and_lyapunov_columns(tmp_path, capsys):
     assert (
         main(["scara", "foot-out", "--gamma-p", "20", "--limiter", "--duration", "4", "-o", str(tmp_path)])

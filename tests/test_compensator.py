@@ -100,6 +100,7 @@ def test_invalid_period_and_reset(scara):
         comp.reset(np.zeros(3))
 
 
+@pytest.mark.slow
 def test_sr_inverse_keeps_the_correction_bounded_for_an_unreachable_target(scara):
     """Target 4 m beyond reach: the chain stretches into the singularity (kinematic loop)."""
     k, gain = 1e-2, 1.0

@@ -45,6 +45,7 @@ def test_sdls_is_the_pseudoinverse_for_small_steps_and_clamps_large_ones(rng):
     assert np.abs(np.linalg.pinv(near_singular) @ [0.0, 10.0]).max() * 0.004 > 100
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "policy",
     [

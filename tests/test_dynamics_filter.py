@@ -31,6 +31,7 @@ def gaits(request):
     return robot, generate_gait(robot, parameters, dynamics_filter=0), generate_gait(robot, parameters)
 
 
+@pytest.mark.slow
 def test_filter_reduces_the_multibody_zmp_residual(gaits):
     robot, plain, filtered = gaits
     before, after = plain.zmp_residual, filtered.zmp_residual
@@ -46,6 +47,7 @@ def test_filter_reduces_the_multibody_zmp_residual(gaits):
     np.testing.assert_array_equal(planned, plain.samples.zmp)  # the ZMP plan is not changed
 
 
+@pytest.mark.slow
 def test_filtered_gaits_pass_the_check(gaits):
     robot, plain, filtered = gaits
     report = check_trajectory(robot, filtered.trajectory)
@@ -62,6 +64,7 @@ def test_filtered_gaits_pass_the_check(gaits):
     assert 1e-4 < com_shift.max() < 0.01
 
 
+@pytest.mark.slow
 def test_residual_metadata_round_trips(gaits, tmp_path):
     _, plain, filtered = gaits
     for gait in (plain, filtered):
@@ -88,6 +91,7 @@ def test_filter_keeps_only_improving_passes(talos):
     assert result.residual == ZmpResidual(pytest.approx(0.01), pytest.approx(0.01))
 
 
+@pytest.mark.slow
 def test_check_without_a_zmp_plan_reports_none(gaits):
     robot, plain, _ = gaits
     trajectory = plain.trajectory

@@ -107,6 +107,7 @@ NUMBERS = st.one_of(
 )
 
 
+@pytest.mark.slow
 @FUZZ
 @given(
     option=st.sampled_from(["--gamma-p", "--gamma-d", "--kp", "--kd", "--T", "--k", "--mass-scale"]),
@@ -121,6 +122,7 @@ def test_cli_options_end_with_an_exit_code_and_one_line(tmp_path, capsys, option
         assert err.startswith("jacomp: error:") and err.count("\n") == 1
 
 
+@pytest.mark.slow
 @FUZZ
 @given(value=NUMBERS)
 def test_check_and_gait_options(tmp_path, capsys, value):

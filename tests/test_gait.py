@@ -25,6 +25,7 @@ def walk(request):
     return robot, generate_gait(robot, WALKS[request.param])
 
 
+@pytest.mark.slow
 def test_walk_is_sampled_at_4ms_with_its_plan(walk):
     robot, gait = walk
     trajectory = gait.trajectory
@@ -39,6 +40,7 @@ def test_walk_is_sampled_at_4ms_with_its_plan(walk):
     )
 
 
+@pytest.mark.slow
 def test_walk_passes_the_check(walk):
     robot, gait = walk
     report = check_trajectory(robot, gait.trajectory)
@@ -49,6 +51,7 @@ def test_walk_passes_the_check(walk):
     assert report.passed
 
 
+@pytest.mark.slow
 def test_multibody_zmp_follows_the_plan(walk):
     robot, gait = walk
     trajectory = gait.trajectory
@@ -64,6 +67,7 @@ def test_multibody_zmp_of_a_standing_robot_is_under_its_com(talos):
     np.testing.assert_allclose(zmp, np.tile(talos.com(talos.q0)[:2], (5, 1)), atol=1e-9)
 
 
+@pytest.mark.slow
 def test_file_round_trip_with_limits(walk, tmp_path):
     robot, gait = walk
     for suffix in (".csv", ".npz"):
@@ -73,6 +77,7 @@ def test_file_round_trip_with_limits(walk, tmp_path):
         assert np.array_equal(back.plan["plan_zmp_y"], gait.trajectory.plan["plan_zmp_y"])
 
 
+@pytest.mark.slow
 def test_playback_in_mujoco_does_not_fall(walk):
     robot, gait = walk
     result = play(robot, gait.trajectory, JointPD(robot))
@@ -84,6 +89,7 @@ def test_playback_in_mujoco_does_not_fall(walk):
     assert result.worst_zmp_margin > -1e-9  # the measured centre of pressure never leaves the soles
 
 
+@pytest.mark.slow
 def test_gait_errors(scara, talos):
     with pytest.raises(jc.JacompError, match="not a biped"):
         generate_gait(scara, GaitParameters(steps=2))
@@ -91,6 +97,7 @@ def test_gait_errors(scara, talos):
         generate_gait(talos, GaitParameters(steps=3, length=1.0))
 
 
+@pytest.mark.slow
 def test_builtin_database_lists_selects_and_loads():
     robot = jc.load_robot("biped17")
     db = open_database("biped17")
@@ -116,6 +123,7 @@ def test_playback_of_a_fixed_base_robot_reports_no_fall(scara):
     np.testing.assert_allclose(result.log.matrix(scara.joint_names)[-1], q[-1], atol=0.01)
 
 
+@pytest.mark.slow
 def test_check_of_a_walk_without_plan_columns(walk):
     """A file from another tool: t, the base pose and the joints only."""
     robot, gait = walk

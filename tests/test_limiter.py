@@ -45,6 +45,7 @@ def _foot_out(robot, gamma_p, limiter=None, duration=4.0):
     return log, np.hypot(log["err_foot_x"], log["err_foot_y"])
 
 
+@pytest.mark.slow
 def test_lyapunov_series_from_a_log(scara):
     log, _ = _foot_out(scara, 5.0, duration=2.0)
     pd = lyapunov_series(scara, log, K_P=K_P, K_D=K_D, form="pd")
@@ -60,6 +61,7 @@ def test_lyapunov_series_from_a_log(scara):
     assert first_joint in scara.joint_names and first_t >= 0.0
 
 
+@pytest.mark.slow
 def test_the_limiter_settles_a_too_high_gamma_p(scara):
     """Γ_P = 20 1/s is beyond the oscillation onset (18.7 1/s): the loop oscillates and grows."""
     _, free = _foot_out(scara, 20.0)

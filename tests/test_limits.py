@@ -29,6 +29,7 @@ def _drive(robot, compensator, steps):
         yield correction, q_a
 
 
+@pytest.mark.slow
 def test_commands_stay_within_position_and_velocity_limits(biped):
     com = jc.ComTask(biped, axes="xy", gain_p=20.0, gain_d=0.0)
     com.set_target(biped.com(biped.q0)[:2] + np.array([0.5, 0.0]))  # far out of reach
@@ -46,6 +47,7 @@ def test_commands_stay_within_position_and_velocity_limits(biped):
     assert at_stop >= 1
 
 
+@pytest.mark.slow
 def test_a_joint_at_its_stop_does_not_freeze_the_others(talos):
     """Talos's grippers sit on their upper limit in half_sitting; the CoM still moves."""
     com = jc.ComTask(talos, axes="xy", gain_p=5.0, gain_d=0.0)

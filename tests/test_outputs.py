@@ -21,6 +21,7 @@ def walk(tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_ends_with_one_line_and_leaves_the_old_file(tmp_path, walk, sig, code):
     target = tmp_path / "walk.csv"
@@ -49,6 +50,7 @@ def _write_with_a_small_disk(path: str) -> None:
     resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, 20_000))  # Python ignores SIGXFSZ: EFBIG
 
 
+@pytest.mark.slow
 def test_a_full_disk_leaves_the_previous_file_intact(tmp_path, walk):
     target = tmp_path / "walk.npz"
     assert main(["gait", "biped17", "--steps", "2", "--length", "0.04", "-o", str(target), "--no-plots"]) == 0
@@ -67,6 +69,7 @@ def test_a_full_disk_leaves_the_previous_file_intact(tmp_path, walk):
     assert [p.name for p in tmp_path.iterdir()] == ["walk.npz"]
 
 
+@pytest.mark.slow
 def test_no_output_overwrites_an_input(walk, capsys):
     before = walk.read_bytes()
     assert main(["play", "biped17", str(walk), "--log", str(walk)]) == 2

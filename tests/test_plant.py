@@ -15,6 +15,7 @@ def talos_plant(talos):
     return MujocoPlant(talos, floor=False)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("robot_name", ["scara", "talos"])
 def test_sites_match_pinocchio_frames(robot_name, request, rng):
     robot = request.getfixturevalue(robot_name)
@@ -100,6 +101,7 @@ def test_simulate_checks_the_period(scara):
         simulate(MujocoPlant(scara), JointPD(scara), comp, q_t=np.zeros((3, 4)), duration=0.1)
 
 
+@pytest.mark.slow
 def test_talos_stands_on_the_floor_under_pd(talos):
     """The free joint, the floor and the PD work together: half_sitting held for 1 s."""
     plant = MujocoPlant(talos)

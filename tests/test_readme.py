@@ -8,6 +8,7 @@ import pytest
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("page", [README, README.parent / "docs" / "walking.md"], ids=lambda p: p.name)
 def test_python_blocks_run(page):
     blocks = re.findall(r"```python\n(.*?)```", page.read_text(), flags=re.S)
@@ -25,6 +26,7 @@ def test_readme_quickstart_is_the_two_make_commands():
     assert "make test" in ci
 
 
+@pytest.mark.slow
 def test_readme_figures_reproduce_as_written(capsys, tmp_path):
     """The commands whose figures the README quotes, run as the README gives them."""
     from jacomp.cli import main

@@ -15,6 +15,7 @@ def test_rendering_without_a_usable_backend_says_what_to_install(scara, tmp_path
     assert not (tmp_path / "a.gif").exists()
 
 
+@pytest.mark.slow
 def test_render_gif_frames(talos, tmp_path):
     plant = MujocoPlant(talos)
     frames = np.tile(talos.q0, (8, 1))

@@ -20,6 +20,7 @@ def results():
     return {name: run_experiment(name) for name in EXPERIMENTS}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_experiment_settles_within_1mm_in_2s(results, name):
     result = results[name]
@@ -30,22 +31,26 @@ def test_experiment_settles_within_1mm_in_2s(results, name):
     np.testing.assert_allclose(final, result.target, atol=1e-3)
 
 
+@pytest.mark.slow
 def test_targets_are_the_papers(results):
     np.testing.assert_allclose(results["foot-out"].target, [2.2, 0.0])
     np.testing.assert_allclose(results["hip-shift"].target, [0.3, 1.0])
     np.testing.assert_allclose(results["hip-shift-hold-foot"].target, [0.4, 1.0])
 
 
+@pytest.mark.slow
 def test_hip_shift_moves_the_foot_unintentionally(results):
     assert results["hip-shift"].foot_drift[-1] > 0.05
 
 
+@pytest.mark.slow
 def test_hold_foot_keeps_the_foot(results):
     drift = results["hip-shift-hold-foot"].foot_drift
     assert drift[-1] < 1e-3
     assert drift.max() < 0.02
 
 
+@pytest.mark.slow
 def test_log_columns_and_rows(results):
     log = results["foot-out"].log
     names = list(log.columns)
@@ -55,6 +60,7 @@ def test_log_columns_and_rows(results):
     np.testing.assert_allclose(np.diff(log["t"]), ScaraSettings().T, atol=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_vertical_plane_with_gravity(name):
     result = run_experiment(name, ScaraSettings(plane="vertical"))
@@ -63,11 +69,13 @@ def test_vertical_plane_with_gravity(name):
         assert result.foot_drift[-1] < 1e-3 and result.foot_drift.max() < 0.02
 
 
+@pytest.mark.slow
 def test_compensation_absorbs_a_plant_mass_error():
     result = run_experiment("hip-shift-hold-foot", ScaraSettings(mass_scale=1.5))
     assert result.settling_time <= 2.0 and result.foot_drift[-1] < 1e-3
 
 
+@pytest.mark.slow
 def test_too_high_gamma_p_oscillates_where_the_onset_says():
     """Sec. IV: the outer loop must stay below the PD bandwidth. Onset for the default gains."""
     settings = ScaraSettings(duration=8.0)

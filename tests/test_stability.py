@@ -34,6 +34,7 @@ def foot(scara) -> jc.FrameTask:
     return jc.FrameTask(scara, "foot", axes="xy")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "change",
     [{}, {"gamma_d": 0.0}, {"K_P": 400.0, "K_D": 40.0}],
@@ -51,6 +52,7 @@ def test_largest_stable_gain_predicts_the_simulated_onset(scara, foot, q_final, 
     assert abs(at_final - simulated) < abs(at_start - simulated)  # linearise where it settles
 
 
+@pytest.mark.slow
 def test_spectral_radius_below_one_at_defaults_and_above_at_twice_the_limit(scara, foot, q_final):
     gains = scara_gains()
     limit = largest_stable_gain(scara, [foot], q=q_final, gamma_d=DEFAULTS.gamma_d, **gains)

@@ -130,6 +130,7 @@ def test_config_reads_every_part(tmp_path):
     assert campaign.margins.level(0.5).push.delta_v.value == 0.5
 
 
+@pytest.mark.slow
 def test_unknown_body_and_too_late_a_push_fail_before_the_first_trial(tmp_path):
     for old, new, message in [
         ("fraction = 0.2}", 'fraction = 0.2, body = "head"}', "unknown frame 'head'"),
@@ -146,6 +147,7 @@ def test_unknown_body_and_too_late_a_push_fail_before_the_first_trial(tmp_path):
 # -- paired, seeded draws ---------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_trial_i_of_a_level_is_the_same_plant_for_every_controller(tmp_path):
     campaign = parse(CAMPAIGN, tmp_path)
     nominal = prepare(campaign.robot, campaign.walk).nominal
@@ -164,6 +166,7 @@ def test_trial_i_of_a_level_is_the_same_plant_for_every_controller(tmp_path):
     assert push["push"]["mass"] == pytest.approx(sum(masses))
 
 
+@pytest.mark.slow
 def test_campaign_records_pair_the_controllers(serial):
     out, _ = serial
     lines = [json.loads(line) for line in sorted_lines(out)]
@@ -214,6 +217,7 @@ def test_bisection_replays_its_outcomes(tmp_path):
 # -- results, resume, execution --------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_resume_skips_done_trials_and_drops_a_partial_last_line(serial, config, tmp_path):
     out, first = serial
     assert first.reused == 0 and first.ran == len(sorted_lines(out))
@@ -230,6 +234,7 @@ def test_resume_skips_done_trials_and_drops_a_partial_last_line(serial, config, 
     assert sorted_lines(resumed) == sorted_lines(out)
 
 
+@pytest.mark.slow
 def test_a_broken_line_inside_the_results_is_an_error(serial, tmp_path):
     out, _ = serial
     lines = (out / RESULTS_NAME).read_text().splitlines(keepends=True)
@@ -239,6 +244,7 @@ def test_a_broken_line_inside_the_results_is_an_error(serial, tmp_path):
         ResultsFile(path).load()
 
 
+@pytest.mark.slow
 def test_another_configuration_is_refused(serial, tmp_path):
     out, _ = serial
     other = tmp_path / "other.toml"
@@ -247,6 +253,7 @@ def test_another_configuration_is_refused(serial, tmp_path):
         run_campaign(other, out, serial=True)
 
 
+@pytest.mark.slow
 def test_serial_local_cluster_and_resumed_runs_give_the_same_results(serial, config, tmp_path):
     from distributed import Client, LocalCluster
 
@@ -270,6 +277,7 @@ def test_serial_local_cluster_and_resumed_runs_give_the_same_results(serial, con
 # -- outputs ------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_outputs_summary_figures_report(serial):
     out, run = serial
     summary = json.loads((out / "summary.json").read_text())
@@ -323,6 +331,7 @@ def test_progress_in_a_log_prints_a_line_per_tenth():
     assert lines[-1] == "trials 40/40 (100 %); falls: open-loop 10/20 (50 %), zmp 0/20 (0 %)"
 
 
+@pytest.mark.slow
 def test_the_documented_example_and_the_shipped_campaigns_are_valid():
     from jacomp.trials.runner import check_campaign
 

@@ -57,6 +57,7 @@ def biped_run(walks):
     return robot, trajectory, walker, play(robot, trajectory, JointPD(robot), walker=walker)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(WALKS))
 @pytest.mark.parametrize("feedback", FEEDBACKS)
 def test_compensated_nominal_walks_stay_up(walks, name, feedback):
@@ -69,6 +70,7 @@ def test_compensated_nominal_walks_stay_up(walks, name, feedback):
     assert result.base_error_final < 0.06
 
 
+@pytest.mark.slow
 def test_landing_attitude_on_a_nominal_walk(walks):
     robot, trajectory = walks("biped17")
     gains = FeedbackGains.for_robot(robot, landing_gain=5.0)
@@ -79,6 +81,7 @@ def test_landing_attitude_on_a_nominal_walk(walks):
     assert result.com_error_max < 0.05
 
 
+@pytest.mark.slow
 def test_estimated_base_and_zmp_follow_the_ground_truth(biped_run):
     _, _, _, result = biped_run
     log = result.log
@@ -91,6 +94,7 @@ def test_estimated_base_and_zmp_follow_the_ground_truth(biped_run):
     assert np.percentile(error[measured], 95) < 0.005
 
 
+@pytest.mark.slow
 def test_estimator_state_against_the_plant_at_rest_and_on_a_slope(walks):
     robot, trajectory = walks("biped17")
     plant = MujocoPlant(robot, errors=ModelErrors(slope=Slope(math.radians(3), "left")))
@@ -110,6 +114,7 @@ def test_estimator_state_against_the_plant_at_rest_and_on_a_slope(walks):
     np.testing.assert_allclose(state.v[:3], v_true[:3], atol=1e-3)  # at rest
 
 
+@pytest.mark.slow
 def test_q_d_is_continuous_across_support_switches(biped_run):
     robot, trajectory, _, result = biped_run
     log = result.log
@@ -123,6 +128,7 @@ def test_q_d_is_continuous_across_support_switches(biped_run):
     assert jump.max() < 5e-3
 
 
+@pytest.mark.slow
 def test_the_other_sole_follows_its_planned_motion(biped_run):
     robot, trajectory, _, result = biped_run
     log, model = result.log, robot.model
@@ -143,6 +149,7 @@ def test_the_other_sole_follows_its_planned_motion(biped_run):
     assert worst < 1e-3  # m: the correction moves the CoM, not the swing foot
 
 
+@pytest.mark.slow
 def test_the_com_law_moves_the_com_forward_uphill(walks):
     """Sec. II: on a slope the CoM is shifted forward uphill by the compensation."""
     robot, trajectory = walks("biped17")
@@ -162,6 +169,7 @@ def test_the_com_law_moves_the_com_forward_uphill(walks):
     assert runs["com"].com_error_max < runs["open"].com_error_max
 
 
+@pytest.mark.slow
 def test_posture_task_returns_dq_to_zero(walks):
     robot, _trajectory = walks("biped17")
     stack = jc.Compensator(
@@ -183,6 +191,7 @@ def test_posture_task_returns_dq_to_zero(walks):
     assert 0.2 * 0.10 < elbow < 0.2 * 0.17
 
 
+@pytest.mark.slow
 def test_walk_plan_needs_the_plan_columns(walks):
     _robot, trajectory = walks("biped17")
     bare = jc.trajectory.files.Trajectory(
@@ -210,6 +219,7 @@ def test_bad_gains_are_refused(kwargs, match):
         FeedbackGains(**kwargs)
 
 
+@pytest.mark.slow
 def test_bad_feedback_and_unknown_keys(walks):
     robot, trajectory = walks("biped17")
     with pytest.raises(jc.InvalidParameter, match="com, zmp, dcm"):
@@ -218,6 +228,7 @@ def test_bad_feedback_and_unknown_keys(walks):
         FeedbackGains.for_robot(robot, gain_x=1.0)
 
 
+@pytest.mark.slow
 def test_a_gain_above_the_safe_limit_warns(walks, tmp_path):
     robot, trajectory = walks("biped17")
     limited = jc.Robot(
@@ -253,6 +264,7 @@ def test_unknown_walking_key_in_a_description(tmp_path):
         FeedbackGains.for_robot(robot)
 
 
+@pytest.mark.slow
 def test_ground_truth_and_noisy_delayed_sensors_run(walks):
     robot, trajectory = walks("biped17")
     plant = MujocoPlant(robot)
@@ -280,6 +292,7 @@ def test_ground_truth_and_noisy_delayed_sensors_run(walks):
         Sensors(plant, T=trajectory.period, model=SensorModel(delay=0.003))
 
 
+@pytest.mark.slow
 def test_onset_by_bisection(walks):
     robot, trajectory = walks("biped17")
     onset = gain_onset(robot, trajectory, gain="learning_rate", upper=1.0, seeds=1, iterations=1)
@@ -292,6 +305,7 @@ def test_onset_by_bisection(walks):
         gain_onset(robot, trajectory, gain="k", upper=1.0)
 
 
+@pytest.mark.slow
 def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
     _robot, trajectory = walks("biped17")
     walk = write_trajectory(trajectory, tmp_path / "walk.csv")
@@ -340,6 +354,7 @@ def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
     assert "--learning-rate: 2 is outside its valid range [0, 1]" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_swing_leg_outward_clears_the_stance_foot(tmp_path):
     """Sec. III's 'move swing leg outwards', on a walking robot whose soles are wider than modelled."""
     result = run_application("swing-out", tmp_path)
@@ -390,6 +405,7 @@ def test_step_adjustment_bounds():
         StepAdjustment(freeze=1.0)
 
 
+@pytest.mark.slow
 def test_no_step_adjustment_without_a_disturbance(walks):
     robot, trajectory = walks("biped17")
     walker = WalkingCompensator(robot, trajectory, stepping=StepAdjustment())
