@@ -111,3 +111,11 @@ def test_talos_stands_on_the_floor_under_pd(talos):
     q, _ = plant.state()
     assert len(log) == 250
     assert abs(q[2] - talos.q0[2]) < 0.05  # the base stays at standing height
+
+
+def test_servo_gains_are_the_nominal_ones_times_the_gain_error(scara):
+    plant = MujocoPlant(scara, actuation="position", errors=ModelErrors(servo_gain_scale=0.5))
+    plant.set_servo_gains(100.0, [1.0, 2.0, 3.0, 4.0])
+    K_P, K_D = plant.servo_gains
+    np.testing.assert_allclose(K_P, 50.0)
+    np.testing.assert_allclose(K_D, [0.5, 1.0, 1.5, 2.0])

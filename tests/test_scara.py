@@ -10,6 +10,7 @@ from jacomp.experiments.scara import (
     ScaraSettings,
     oscillation_growth,
     oscillation_onset,
+    plot_posture,
     run_experiment,
 )
 from jacomp.tasks import DEFAULT_GAIN_P
@@ -87,3 +88,10 @@ def test_too_high_gamma_p_oscillates_where_the_onset_says():
     # a softer PD loop (lower bandwidth) lowers the onset
     soft = oscillation_onset("foot-out", replace(settings, K_P=400.0, K_D=40.0), tolerance=0.25)
     assert soft < 0.6 * onset
+
+
+@pytest.mark.parametrize("plane", ["horizontal", "vertical"])
+def test_plot_posture_writes_the_readme_picture(tmp_path, plane):
+    path = plot_posture(tmp_path / "q0.png", plane=plane)
+    assert path == tmp_path / "q0.png"
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

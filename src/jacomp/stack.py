@@ -91,7 +91,6 @@ class TaskStack:
             self._joint_jacobians = self.data.J[:, nb:]  # (6, n) WORLD
         self.targets_ready = False
         self.support: str | None = None
-        self._support_id = -1
         self.set_support(support)
 
     def _bind_writers(self) -> list[Writer]:
@@ -126,7 +125,7 @@ class TaskStack:
             if joint_id > 1:  # not the universe nor the free-flyer
                 start = model.joints[joint_id].idx_v - FLOATING_BASE_NV
                 columns[start : start + model.joints[joint_id].nv] = -1.0
-        self._support_id, self._support_columns, self.support = support_id, columns, frame
+        self._support_columns, self.support = columns, frame
 
     def kinematics(self, q: NDArray[np.float64]) -> pin.Data:
         """Run what the tasks need at configuration q (nq,): joint Jacobians, frames, CoM."""

@@ -77,11 +77,6 @@ class Task(ABC):
         """x_d in the selected axes (m,), or None until set or captured."""
         return None if self.x_d_rows is None else self.x_d_rows.copy()
 
-    @property
-    def target_velocity(self) -> NDArray[np.float64]:
-        """ẋ_d in the selected axes (m,), zero by default."""
-        return self.xdot_d.copy()
-
     def set_target(self, x_d: ArrayLike, xdot_d: ArrayLike | None = None) -> None:
         """Set x_d (m,) and optionally ẋ_d (m,) in the selected axes, world frame, metres."""
         x_sel = as_vector(x_d, self.dim, f"{self.name}: target")
