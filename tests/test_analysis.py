@@ -102,7 +102,7 @@ def test_report_is_self_contained_with_every_series(biped, walk, tmp_path):
 
 def test_task_set_syntax():
     assert parse_task_set("com:xy, left_sole:xyz/z") == (("com", "xy", ""), ("left_sole", "xyz", "z"))
-    with pytest.raises(jc.JacompError, match="NAME:AXES"):
+    with pytest.raises(jc.InvalidTaskSet, match="NAME:AXES"):
         parse_task_set("com")
     with pytest.raises(jc.InvalidAxes):
         parse_task_set("com:xw")

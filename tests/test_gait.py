@@ -91,7 +91,7 @@ def test_playback_in_mujoco_does_not_fall(walk):
 
 @pytest.mark.slow
 def test_gait_errors(scara, talos):
-    with pytest.raises(jc.JacompError, match="not a biped"):
+    with pytest.raises(jc.RobotModelError, match="not a biped"):
         generate_gait(scara, GaitParameters(steps=2))
     with pytest.raises(jc.UnreachablePlan, match="IK did not reach"):
         generate_gait(talos, GaitParameters(steps=3, length=1.0))
@@ -109,9 +109,9 @@ def test_builtin_database_lists_selects_and_loads():
     assert db.select(width=0.125, length=0.04).name == "forward-4cm-wide"
     trajectory = db.load("forward-4cm", robot)
     assert isinstance(trajectory, Trajectory) and check_trajectory(robot, trajectory).passed
-    with pytest.raises(jc.JacompError, match="in-place"):
+    with pytest.raises(jc.GaitNotFound, match="in-place"):
         db.entry("backwards")
-    with pytest.raises(jc.JacompError, match="not a step database"):
+    with pytest.raises(jc.DatabaseFormatError, match="not a step database"):
         open_database("nowhere")
 
 
@@ -143,3 +143,16 @@ def test_check_of_a_walk_without_plan_columns(walk):
     report = check_trajectory(robot, coarse)
     assert not report.zmp_reliable
     assert "too coarse to differentiate twice" in "\n".join(report.lines())
+
+
+def test_database_errors_name_the_gait_or_the_folder(tmp_path):
+    db = open_database("biped17")
+    with pytest.raises(jc.GaitNotFound, match=r"it has: .*in-place") as info:
+        db.entry("backwards")
+    assert isinstance(info.value, KeyError) and info.value.name == "backwards"
+    assert str(info.value).startswith("no gait 'backwards'")  # not quoted like a KeyError
+    with pytest.raises(jc.InvalidParameter, match="unknown selection criteria"):
+        db.select(speed=1.0)
+    (tmp_path / "index.toml").write_text("robot = ")
+    with pytest.raises(jc.DatabaseFormatError, match="malformed index"):
+        open_database(tmp_path)

@@ -27,9 +27,9 @@ def test_ik_reaches_com_soles_and_trunk(name):
 
 
 def test_ik_errors(scara, talos):
-    with pytest.raises(jc.JacompError, match="fixed base"):
+    with pytest.raises(jc.RobotModelError, match="fixed base"):
         WholeBodyIK(scara)
     ik = WholeBodyIK(talos)
     sole = talos.frame_placement(talos.q0, "left_sole_link")
-    with pytest.raises(jc.JacompError, match="left' or 'right"):
+    with pytest.raises(jc.InvalidParameter, match="left' or 'right"):
         ik.solve(talos.q0, com=talos.com(talos.q0), left=sole, right=sole, trunk=np.eye(3), support="both")

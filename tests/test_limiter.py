@@ -99,5 +99,5 @@ def test_limiter_scale_is_reported(scara):
 def test_lyapunov_needs_a_fixed_base(talos):
     from jacomp.sim.loop import SimulationLog
 
-    with pytest.raises(jc.JacompError, match="fixed-base"):
+    with pytest.raises(jc.RobotModelError, match="fixed-base"):
         lyapunov_series(talos, SimulationLog({"t": np.zeros(1)}), K_P=1.0, K_D=1.0)

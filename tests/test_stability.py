@@ -230,9 +230,9 @@ def test_floating_base_is_refused(scara):
 
 def test_largest_stable_gain_needs_a_bracket(scara, foot):
     args = {"q": scara.q0, "gamma_d": 0.1, **scara_gains()}
-    with pytest.raises(jc.JacompError, match="stable up to"):
+    with pytest.raises(jc.InvalidBracket, match="stable up to"):
         largest_stable_gain(scara, [foot], low=1.0, high=10.0, **args)
-    with pytest.raises(jc.JacompError, match="already unstable"):
+    with pytest.raises(jc.InvalidBracket, match="already unstable"):
         largest_stable_gain(scara, [foot], low=100.0, high=200.0, **args)
     with pytest.raises(jc.InvalidParameter):
         largest_stable_gain(scara, [foot], low=10.0, high=1.0, **args)

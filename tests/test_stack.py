@@ -68,9 +68,9 @@ def test_gamma_d_damps_the_measured_task_velocity(scara):
 
 
 def test_stack_errors(scara, talos):
-    with pytest.raises(jc.JacompError, match="at least one task"):
+    with pytest.raises(jc.InvalidTaskSet, match="at least one task"):
         jc.TaskStack(scara, [])
-    with pytest.raises(jc.JacompError, match="exceed the 4 joints"):
+    with pytest.raises(jc.InvalidTaskSet, match="exceed the 4 joints"):
         jc.TaskStack(scara, [jc.FrameTask(scara, "foot"), jc.FrameTask(scara, "hip")])
     with pytest.raises(jc.RobotModelError, match="support"):
         jc.TaskStack(talos, [jc.ComTask(talos)])
@@ -79,5 +79,5 @@ def test_stack_errors(scara, talos):
     with pytest.raises(jc.FrameNotFound, match="left_sole_link"):
         jc.TaskStack(talos, [jc.ComTask(talos)], support="left_foot")
     other = jc.load_robot("scara4")
-    with pytest.raises(jc.JacompError, match="made for robot"):
+    with pytest.raises(jc.InvalidTaskSet, match="made for robot"):
         jc.TaskStack(scara, [jc.ComTask(other)])

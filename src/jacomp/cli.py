@@ -12,7 +12,7 @@ from pathlib import Path
 
 from . import __version__
 from .atomic import staged_folder
-from .errors import JacompError
+from .errors import InvalidParameter, InvalidTaskSet, JacompError
 
 DEFAULT_OUT = Path("jacomp-out")
 
@@ -377,7 +377,7 @@ def _floats(text: str, name: str) -> list[float]:
     try:
         return [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
-        raise JacompError(f"{name}: expected comma-separated numbers, got {text!r}") from None
+        raise InvalidParameter(f"{name}: expected comma-separated numbers, got {text!r}") from None
 
 
 def _run_name(args: argparse.Namespace) -> str:
@@ -399,7 +399,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         trajectory = trajectory.resample(args.period)
     task_sets = args.tasks or (["com:xy,swing_sole:xyz", "com:xy"] if robot.floating_base else [])
     if not task_sets:
-        raise JacompError(
+        raise InvalidTaskSet(
             f"{robot.name} has a fixed base: name the tasks, "
             f"e.g. --tasks {next(iter(robot.frames), 'frame')}:xy"
         )
@@ -940,11 +940,11 @@ def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
     for source in inputs:
         for option, target in outputs:
             if target.resolve() == source.resolve():
-                raise JacompError(f"{option} {target} is the input {source}: choose another output file")
+                raise InvalidParameter(f"{option} {target} is the input {source}: choose another output file")
     for i, (option, target) in enumerate(outputs):
         for other, second in outputs[i + 1 :]:
             if target.resolve() == second.resolve():
-                raise JacompError(f"{option} and {other} are the same file {target}: give each its own")
+                raise InvalidParameter(f"{option} and {other} are the same file {target}: give each its own")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

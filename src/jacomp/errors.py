@@ -8,10 +8,14 @@ from typing import Literal
 __all__ = [
     "CampaignMismatch",
     "ConfigError",
+    "DatabaseFormatError",
     "FrameNotFound",
+    "GaitNotFound",
     "InvalidAxes",
+    "InvalidBracket",
     "InvalidGain",
     "InvalidParameter",
+    "InvalidTaskSet",
     "JacompError",
     "JointLimitExceeded",
     "NonFiniteValue",
@@ -53,11 +57,21 @@ class NonFiniteValue(JacompError, ValueError):
 
 
 class InvalidParameter(JacompError, ValueError):
-    """A parameter outside its valid range (sample period T, SR weighting k, limits...)."""
+    """A parameter outside its valid range or choices (sample period T, SR weighting k, limits...)."""
 
 
 class InvalidGain(InvalidParameter):
     """A gain that is not positive (Gamma_P, Gamma_D, K_P, K_D)."""
+
+
+class InvalidBracket(InvalidParameter):
+    """A bisection interval [low, high] that does not bracket the change it looks for (an
+    oscillation onset, the largest stable Γ_P); the message says which bound to move."""
+
+
+class InvalidTaskSet(JacompError, ValueError):
+    """Tasks and constraints that cannot be stacked: none, objects that are not tasks, another
+    robot's tasks, more rows than joints (m > n, Sec. II), or a malformed task specification."""
 
 
 class JointLimitExceeded(JacompError, ValueError):
@@ -101,6 +115,22 @@ class UnreachablePlan(JacompError):
 
 class RobotModelError(JacompError):
     """A robot description (URDF, description file) that is missing, malformed or unsupported."""
+
+
+class GaitNotFound(JacompError, KeyError):
+    """A gait name that a step database does not have; the message lists the database's gaits."""
+
+    def __init__(self, name: str, gaits: Iterable[str], *, database: str) -> None:
+        self.name = name
+        self.gaits = tuple(gaits)
+        super().__init__(f"no gait {name!r} in {database}; it has: {', '.join(self.gaits)}")
+
+    def __str__(self) -> str:  # KeyError would quote the whole message
+        return str(self.args[0])
+
+
+class DatabaseFormatError(JacompError, ValueError):
+    """A folder that is not a step database, or whose index cannot be read; the message names it."""
 
 
 class TrajectoryFormatError(JacompError, ValueError):

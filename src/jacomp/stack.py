@@ -16,7 +16,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from ._validation import as_vector
-from .errors import JacompError, RobotModelError
+from .errors import InvalidTaskSet, RobotModelError
 from .models.robot import FLOATING_BASE_NV, Robot
 from .tasks import Constraint, Task
 from .tasks.task import Writer
@@ -42,12 +42,12 @@ class TaskStack:
     ) -> None:
         tasks, constraints = tuple(tasks), tuple(constraints)
         if not tasks:
-            raise JacompError("a stack needs at least one task")
+            raise InvalidTaskSet("a stack needs at least one task")
         for item in (*tasks, *(c.task for c in constraints)):
             if not isinstance(item, Task):
-                raise JacompError(f"expected Task or Constraint objects, got {item!r}")
+                raise InvalidTaskSet(f"expected Task or Constraint objects, got {item!r}")
             if item.robot is not robot:
-                raise JacompError(f"{item!r} was made for robot {item.robot.name!r}, not this one")
+                raise InvalidTaskSet(f"{item!r} was made for robot {item.robot.name!r}, not this one")
         self.robot = robot
         self.tasks = tasks
         self.constraints = constraints
@@ -56,7 +56,7 @@ class TaskStack:
         self.m_c = sum(c.dim for c in constraints)
         self.m = self.m_t + self.m_c
         if self.m > robot.n_joints:
-            raise JacompError(
+            raise InvalidTaskSet(
                 f"{self.m} task and constraint rows exceed the {robot.n_joints} joints of "
                 f"{robot.name}; the method needs m <= n (Sec. II)"
             )

@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .errors import JacompError
+from .errors import InvalidParameter, RobotModelError
 from .models.robot import Robot
 
 __all__ = ["convex_hull", "polygon_margin", "sole_corners", "support_margin"]
@@ -17,7 +17,7 @@ __all__ = ["convex_hull", "polygon_margin", "sole_corners", "support_margin"]
 def sole_corners(robot: Robot, placement: pin.SE3) -> NDArray[np.float64]:
     """World corners (4, 3) of the sole rectangle of ``robot`` centred on a sole frame."""
     if robot.sole_size is None:
-        raise JacompError(f"{robot.name}'s description gives no [soles] length and width")
+        raise RobotModelError(f"{robot.name}'s description gives no [soles] length and width")
     length, width = robot.sole_size
     local = np.array([[sx * length / 2, sy * width / 2, 0.0] for sx in (1, -1) for sy in (1, -1)])
     return local @ placement.rotation.T + placement.translation
@@ -37,7 +37,7 @@ def polygon_margin(points: NDArray[np.float64], point: NDArray[np.float64]) -> f
 
 
 def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Vertices (k, 2) of the convex hull of ``points`` (n, 2), counter-clockwise; `JacompError`
+    """Vertices (k, 2) of the convex hull of ``points`` (n, 2), counter-clockwise; `InvalidParameter`
     when they span no area."""
     ordered = sorted(map(tuple, points))
     cross = lambda o, a, b: (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])  # noqa: E731
@@ -52,7 +52,7 @@ def convex_hull(points: NDArray[np.float64]) -> NDArray[np.float64]:
 
     hull = chain(ordered) + chain(reversed(ordered))
     if len(hull) < 3:
-        raise JacompError(f"the support points span no area: {np.asarray(points).tolist()}")
+        raise InvalidParameter(f"the support points span no area: {np.asarray(points).tolist()}")
     return np.array(hull)
 
 

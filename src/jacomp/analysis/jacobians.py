@@ -21,7 +21,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import parse_axes
-from ..errors import JacompError
+from ..errors import InvalidTaskSet, RobotModelError
 from ..models.robot import Robot
 from ..stack import TaskStack
 from ..tasks import ComTask, Constraint, FrameTask, Task
@@ -40,13 +40,13 @@ def parse_task_set(text: str) -> tuple[tuple[str, str, str], ...]:
     for item in filter(None, (part.strip() for part in text.split(","))):
         name, sep, axes = item.partition(":")
         if not sep or not name:
-            raise JacompError(f"task {item!r}: expected NAME:AXES such as 'com:xy' or 'swing_sole:xyz'")
+            raise InvalidTaskSet(f"task {item!r}: expected NAME:AXES such as 'com:xy' or 'swing_sole:xyz'")
         linear, _, angular = axes.partition("/")
         parse_axes(linear, f"{name}: axes", allow_empty=bool(angular))
         parse_axes(angular, f"{name}: angular axes", allow_empty=True)
         items.append((name, linear, angular))
     if not items:
-        raise JacompError(f"empty task set {text!r}")
+        raise InvalidTaskSet(f"empty task set {text!r}")
     return tuple(items)
 
 
@@ -63,7 +63,7 @@ def _tasks(robot: Robot, items: Sequence[tuple[str, str, str]], swing: str | Non
             continue
         if name == "swing_sole":
             if swing is None:
-                raise JacompError(
+                raise RobotModelError(
                     "swing_sole needs a floating-base robot with left_sole and right_sole roles"
                 )
             name = swing

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import as_gain
-from ..errors import JacompError
+from ..errors import RobotModelError, ShapeMismatch
 from ..limiter import BoundForm, velocity_bound
 from ..models.robot import Robot
 from ..sim.loop import SimulationLog
@@ -54,7 +54,9 @@ def lyapunov_series(
 ) -> LyapunovSeries:
     """V, V̇ and the bound of eq. (14) at every sample of a fixed-base closed-loop log."""
     if robot.floating_base:
-        raise JacompError("the Lyapunov analysis of Sec. IV-B is for fixed-base robots (contacts do work)")
+        raise RobotModelError(
+            "the Lyapunov analysis of Sec. IV-B is for fixed-base robots (contacts do work)"
+        )
     names = robot.joint_names
     n = len(names)
     k_p, k_d = as_gain(K_P, n, "K_P"), as_gain(K_D, n, "K_D")
@@ -65,7 +67,7 @@ def lyapunov_series(
         qdot_d = log.matrix([f"{j}_dot_d" for j in names])
         qdot_ref = log.matrix([f"{j}_dot_t" for j in names])
     except KeyError as exc:
-        raise JacompError(f"the log lacks column {exc}; record it with jacomp.sim.simulate") from None
+        raise ShapeMismatch(f"the log lacks column {exc}; record it with jacomp.sim.simulate") from None
     t = log["t"]
     q_e = q_d - q_a
     qdot_c = qdot_d - qdot_ref

@@ -31,7 +31,7 @@ from scipy.linalg import expm
 
 from .._validation import as_gain, as_vector, non_negative, positive
 from ..compensator import DEFAULT_T
-from ..errors import InvalidParameter, JacompError, RobotModelError
+from ..errors import InvalidBracket, InvalidParameter, RobotModelError
 from ..inverses import DEFAULT_K, SRInverse
 from ..models.robot import Robot
 from ..sim.plant import DEFAULT_TIMESTEP
@@ -263,7 +263,7 @@ def largest_stable_gain(
 
     The interval [low, high] is scanned on a geometric grid for the first unstable Γ_P, which is
     then bracketed by bisection to ``tolerance`` (1/s); the midpoint of the final bracket is
-    returned. Raises `JacompError` when the loop is unstable at ``low`` or stable up to ``high``.
+    returned. Raises `InvalidBracket` when the loop is unstable at ``low`` or stable up to ``high``.
     Other arguments as in `certificate`.
     """
     low = positive(low, "low (Γ_P, 1/s)")
@@ -291,12 +291,12 @@ def largest_stable_gain(
         return linearisation.certificate(gamma_p * ones, gamma_d).stable
 
     if not stable(low):
-        raise JacompError(f"the loop is already unstable at Γ_P = {low}; lower `low`")
+        raise InvalidBracket(f"the loop is already unstable at Γ_P = {low}; lower `low`")
     # A coarse scan first, so that a stable island beyond the first instability is not taken.
     grid = np.geomspace(low, high, max(2, math.ceil(8 * math.log2(high / low)) + 1))
     unstable = next((i for i, g in enumerate(grid) if not stable(float(g))), None)
     if unstable is None:
-        raise JacompError(f"the loop is stable up to Γ_P = {high}; raise `high`")
+        raise InvalidBracket(f"the loop is stable up to Γ_P = {high}; raise `high`")
     a, b = float(grid[unstable - 1]), float(grid[unstable])
     while b - a > tolerance:
         middle = 0.5 * (a + b)

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..damping import ManipulabilityDamping, SelectivelyDampedLS, SigmaMinDamping
-from ..errors import JacompError
+from ..errors import InvalidTaskSet
 from ..inverses import Inverse, SRInverse
 from ..models.robot import Robot
 from ..trajectory.files import Trajectory
@@ -156,7 +156,7 @@ def analyze_trajectory(
     `default_policies` are compared on the primary task set (`compare_damping`).
     """
     if not task_sets:
-        raise JacompError("give at least one task set, e.g. 'com:xy,swing_sole:xyz'")
+        raise InvalidTaskSet("give at least one task set, e.g. 'com:xy,swing_sole:xyz'")
     k_values = tuple(dict.fromkeys(float(k) for k in k_values))  # series are keyed by k
     trajectory = trajectory.for_robot(robot)
     support = support_sequence(robot, trajectory) if robot.floating_base else None

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from ..analysis.lyapunov import lyapunov_series
 from ..atomic import save_figure
 from ..compensator import DEFAULT_T, Compensator
-from ..errors import JacompError
+from ..errors import InvalidBracket, InvalidParameter, JacompError
 from ..inverses import DEFAULT_K, SRInverse
 from ..limiter import LyapunovLimiter
 from ..models import Robot, load_robot
@@ -126,13 +126,13 @@ def _plane_axes(plane: Plane) -> tuple[str, tuple[int, int]]:
         return "xy", (0, 1)
     if plane == "vertical":
         return "xz", (0, 2)
-    raise JacompError(f"plane must be one of {', '.join(get_args(Plane))}, got {plane!r}")
+    raise InvalidParameter(f"plane must be one of {', '.join(get_args(Plane))}, got {plane!r}")
 
 
 def run_experiment(experiment: Experiment, settings: ScaraSettings = ScaraSettings()) -> ScaraResult:
     """Simulate one experiment in MuJoCo under PD control with Jacobi Compensation."""
     if experiment not in _SHIFTS:
-        raise JacompError(f"unknown experiment {experiment!r}; choose one of {', '.join(EXPERIMENTS)}")
+        raise InvalidParameter(f"unknown experiment {experiment!r}; choose one of {', '.join(EXPERIMENTS)}")
     axes, idx = _plane_axes(settings.plane)
     robot = load_robot("scara4", mount=settings.plane)
     frame, shift, hold_foot = _SHIFTS[experiment]
@@ -324,7 +324,7 @@ def oscillation_onset(
     """
     growth = lambda gamma_p: oscillation_growth(experiment, replace(settings, gamma_p=gamma_p))  # noqa: E731
     if growth(low) >= 1.0 or growth(high) < 1.0:
-        raise JacompError(f"no oscillation onset between Γ_P = {low} and {high}")
+        raise InvalidBracket(f"no oscillation onset between Γ_P = {low} and {high}")
     while high - low > tolerance:
         middle = 0.5 * (low + high)
         low, high = (middle, high) if growth(middle) < 1.0 else (low, middle)

@@ -13,7 +13,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import positive
-from ..errors import JacompError
+from ..errors import RobotModelError
 from ..models.robot import Robot
 from ..support import sole_corners, support_margin
 from .files import Trajectory
@@ -124,7 +124,9 @@ def check_trajectory(robot: Robot, trajectory: Trajectory, *, tolerance: float =
     `generate_gait`); without them (a file from another tool: t, base pose, joints) the soles on
     the ground are those lower than `CONTACT_HEIGHT`, and the plan checks are not judged."""
     if not robot.floating_base:
-        raise JacompError(f"{robot.name} has a fixed base; the check is for walks of floating-base robots")
+        raise RobotModelError(
+            f"{robot.name} has a fixed base; the check is for walks of floating-base robots"
+        )
     positive(tolerance, "tolerance (m)")
     plan = dict(trajectory.plan)
     trajectory = trajectory.for_robot(robot)

@@ -27,7 +27,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..atomic import write_atomic
-from ..errors import JacompError
+from ..errors import DatabaseFormatError, GaitNotFound, InvalidParameter
 from ..models.robot import Robot
 from .files import Trajectory, read_trajectory, write_trajectory
 from .footsteps import GaitParameters
@@ -76,16 +76,16 @@ class StepDatabase:
         for e in self.entries:
             if e.name == name:
                 return e
-        raise JacompError(f"no gait {name!r} in {self.root}; it has: {', '.join(self.names())}")
+        raise GaitNotFound(name, self.names(), database=str(self.root))
 
     def select(self, **criteria: float) -> GaitEntry:
         """The gait nearest to the criteria (length, width, turn, duration, steps; scaled)."""
         unknown = sorted(set(criteria) - set(_SCALES))
         if unknown:
-            raise JacompError(f"unknown selection criteria {unknown}; use {', '.join(_SCALES)}")
+            raise InvalidParameter(f"unknown selection criteria {unknown}; use {', '.join(_SCALES)}")
         wanted = {k: float(v) for k, v in criteria.items() if v is not None}
         if not wanted:
-            raise JacompError(f"give at least one criterion: {', '.join(_SCALES)}")
+            raise InvalidParameter(f"give at least one criterion: {', '.join(_SCALES)}")
 
         def distance(entry: GaitEntry) -> float:
             return math.fsum(((getattr(entry, k) - v) / _SCALES[k]) ** 2 for k, v in wanted.items())
@@ -113,7 +113,7 @@ def open_database(location: str | Path) -> StepDatabase:
     if not (root / INDEX).is_file():
         builtin = _builtin_root() / str(location)
         if not (builtin / INDEX).is_file():
-            raise JacompError(
+            raise DatabaseFormatError(
                 f"{location}: not a step database (no {INDEX}); built-in databases: "
                 f"{', '.join(builtin_databases()) or 'none'}"
             )
@@ -123,7 +123,7 @@ def open_database(location: str | Path) -> StepDatabase:
         entries = tuple(GaitEntry(**g) for g in index.get("gait", []))
         robot = index["robot"]
     except (tomllib.TOMLDecodeError, TypeError, KeyError) as exc:
-        raise JacompError(f"{root / INDEX}: malformed index: {exc}") from None
+        raise DatabaseFormatError(f"{root / INDEX}: malformed index: {exc}") from None
     return StepDatabase(root, robot, entries)
 
 

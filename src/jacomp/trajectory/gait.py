@@ -16,7 +16,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from ..compensator import DEFAULT_T
-from ..errors import InvalidParameter, JacompError, UnreachablePlan
+from ..errors import InvalidParameter, RobotModelError, TrajectoryFormatError, UnreachablePlan
 from ..models.robot import Robot
 from .dynamics_filter import DEFAULT_ITERATIONS, filter_com
 from .files import Trajectory
@@ -119,7 +119,7 @@ def generate_gait(
     ``plan_{left,right}_contact`` (1 on the ground) and ``plan_support`` (0 left, 1 right).
     """
     if not robot.floating_base or not {"left_sole", "right_sole"} <= set(robot.frames):
-        raise JacompError(
+        raise RobotModelError(
             f"{robot.name} is not a biped with a floating base and left_sole/right_sole frame roles "
             "(it has a fixed base or its description names no soles); gaits are for bipeds"
         )
@@ -212,12 +212,13 @@ def generate_gait(
 
 
 def plan_of(trajectory: Trajectory) -> dict[str, NDArray[np.float64]]:
-    """The plan columns of a generated trajectory; `JacompError` if it has none."""
+    """The plan columns of a generated trajectory; `TrajectoryFormatError` if it has none."""
     needed = ["plan_com_x", "plan_com_y", "plan_com_z", "plan_support"]
     missing = [c for c in needed if c not in trajectory.plan]
     if missing:
-        raise JacompError(
+        raise TrajectoryFormatError(
+            trajectory.metadata.get("source", "<trajectory>"),
             f"the trajectory has no walking plan (missing {', '.join(missing)}); "
-            "generate it with 'jacomp gait' to keep the plan columns"
+            "generate it with 'jacomp gait' to keep the plan columns",
         )
     return dict(trajectory.plan)

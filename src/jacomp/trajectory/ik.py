@@ -15,7 +15,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import as_vector, positive
-from ..errors import JacompError
+from ..errors import InvalidParameter, RobotModelError
 from ..inverses import SRInverse
 from ..models.robot import FLOATING_BASE_NQ, Robot
 from ..stack import TaskStack
@@ -50,7 +50,7 @@ class WholeBodyIK:
         k: float = 1e-8,
     ) -> None:
         if not robot.floating_base:
-            raise JacompError(f"{robot.name} has a fixed base; whole-body IK is for floating-base robots")
+            raise RobotModelError(f"{robot.name} has a fixed base; whole-body IK is for floating-base robots")
         self.robot = robot
         self.soles = {side: robot.frame(f"{side}_sole") for side in ("left", "right")}
         if trunk is None:
@@ -58,7 +58,7 @@ class WholeBodyIK:
         elif trunk in robot.frames:
             trunk = robot.frames[trunk]
         if trunk is None:
-            raise JacompError(f"{robot.name}'s description names no torso or base frame; pass trunk=")
+            raise RobotModelError(f"{robot.name}'s description names no torso or base frame; pass trunk=")
         self.tolerance = positive(tolerance, "tolerance")
         self.max_iterations = int(max_iterations)
         self.com = ComTask(robot, axes="xyz", gain_p=1.0, gain_d=0.0)
@@ -98,7 +98,7 @@ class WholeBodyIK:
     ) -> IKResult:
         """Joint angles for the targets: CoM (3,) m, sole poses, trunk rotation (3, 3), world frame."""
         if support not in self._stacks:
-            raise JacompError(f"support must be 'left' or 'right', got {support!r}")
+            raise InvalidParameter(f"support must be 'left' or 'right', got {support!r}")
         robot = self.robot
         q = as_vector(q_init, robot.nq, "q_init").copy()
         targets = {"left": left, "right": right}

@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from ..errors import JacompError, ShapeMismatch
+from ..errors import RobotModelError, ShapeMismatch
 from ..models.robot import FLOATING_BASE_NQ, Robot
 
 __all__ = ["ZmpResidual", "multibody_zmp", "zmp_residual"]
@@ -51,7 +51,7 @@ def multibody_zmp(robot: Robot, q: NDArray[np.float64], T: float) -> NDArray[np.
     and the ZMP is (-n_y / f_z, n_x / f_z).
     """
     if not robot.floating_base:
-        raise JacompError("the multibody ZMP needs a floating-base robot")
+        raise RobotModelError("the multibody ZMP needs a floating-base robot")
     model, data = robot.model, robot.model.createData()
     v, a = _accelerations(robot, q, T)
     zmp = np.empty((len(q), 2))
