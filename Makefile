@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test quick lint bench clean osmesa
+.PHONY: demo test quick lint typecheck bench clean osmesa
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 demo: $(STAMP) osmesa
 	$(BIN)/jacomp demo -o jacomp-out
 
-test: $(STAMP) lint osmesa
+test: $(STAMP) lint typecheck osmesa
 	$(BIN)/python -m pytest -q
 
 # Fast feedback while developing: everything but the tests marked slow (simulations, gaits, CLI runs).
@@ -38,6 +38,9 @@ osmesa:
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
+
+typecheck: $(STAMP)
+	$(BIN)/mypy
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/step.py

@@ -86,3 +86,9 @@ def test_every_error_class_is_exported_and_in_the_tree():
     for cls in classes:
         assert cls.__name__ in jacomp.__all__
         assert issubclass(cls, jacomp.JacompError)
+
+
+def test_the_package_is_marked_typed():
+    from importlib import resources
+
+    assert resources.files("jacomp").joinpath("py.typed").is_file()

@@ -7,12 +7,23 @@ import math
 import signal
 import sys
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn, cast
 
 from . import __version__
 from .atomic import staged_folder
-from .errors import InvalidParameter, InvalidTaskSet, JacompError
+from .errors import InvalidParameter, InvalidTaskSet, JacompError, ShapeMismatch
+
+if TYPE_CHECKING:  # the commands import what they use when they run: a quick --help
+    from .experiments.scara import Experiment, ScaraSettings
+    from .models import Robot
+    from .sim import ModelErrors, MujocoPlant, SimulationLog
+    from .sim.playback import Playback
+    from .trajectory.files import Trajectory
+    from .trajectory.footsteps import GaitParameters
+    from .walking import WalkingCompensator
+    from .walking.applications import Application
 
 DEFAULT_OUT = Path("jacomp-out")
 
@@ -38,7 +49,9 @@ class Progress:
         print(f"\r{self.label} [{bar}] {percent:3d}%", end=end, file=sys.stderr, flush=True)
 
 
-def _number(low: float = -math.inf, high: float = math.inf, *, open_low: bool = False, integer: bool = False):
+def _number(
+    low: float = -math.inf, high: float = math.inf, *, open_low: bool = False, integer: bool = False
+) -> Callable[[str], float | int]:
     """An argparse type: a finite number in [low, high] ((low, high] with ``open_low``), so that
     a bad option is refused with its valid range before anything runs."""
 
@@ -63,7 +76,7 @@ def _number(low: float = -math.inf, high: float = math.inf, *, open_low: bool = 
 FRACTION = _number(0.0, 1.0)
 
 
-def _scara_settings(args: argparse.Namespace):
+def _scara_settings(args: argparse.Namespace) -> ScaraSettings:
     from .experiments.scara import ScaraSettings
 
     defaults = ScaraSettings()
@@ -81,7 +94,7 @@ def _scara_settings(args: argparse.Namespace):
     )
 
 
-def _run_scara(experiments: Sequence[str], args: argparse.Namespace) -> int:
+def _run_scara(experiments: Sequence[Experiment], args: argparse.Namespace) -> int:
     from .experiments.scara import plot_experiment, run_experiment
 
     settings = _scara_settings(args)
@@ -103,7 +116,7 @@ def _run_scara(experiments: Sequence[str], args: argparse.Namespace) -> int:
 
 
 def _cmd_scara(args: argparse.Namespace) -> int:
-    return _run_scara([args.experiment], args)
+    return _run_scara([cast("Experiment", args.experiment)], args)
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -121,9 +134,8 @@ def _demo_walk(out: Path) -> int:
     import numpy as np
 
     from .models import load_robot
-    from .sim import JointPD, MujocoPlant
+    from .sim import JointPD
     from .sim.playback import play
-    from .sim.render import RenderingUnavailable, render_gif
     from .trajectory.check import check_trajectory
     from .trajectory.figures import plot_footprints, plot_joints
     from .trajectory.files import write_trajectory
@@ -144,22 +156,14 @@ def _demo_walk(out: Path) -> int:
             ),
             result.log.write_csv(stage / "biped17-walk-playback.csv"),
         ]
-        try:
-            written.append(
-                render_gif(
-                    MujocoPlant(robot),
-                    result.log.configurations,
-                    stage / "biped17-walk.gif",
-                    period=gait.trajectory.period,
-                    on_frame=Progress("rendering"),
-                )
-            )
-        except RenderingUnavailable as exc:
-            print(f"jacomp: no animation: {exc}", file=sys.stderr)
+        gif = _write_gif(robot, result.log, stage / "biped17-walk.gif", period=gait.trajectory.period)
+        if gif is not None:
+            written.append(gif)
+    base_x = math.nan if result.base_final is None else result.base_final[0]  # biped17: a floating base
     print(
         f"{'biped17 walk':<20} check {'passed' if report.passed else 'FAILED'}: multibody ZMP margin "
         f"{report.zmp_margin * 1e3:.1f} mm; playback {'FELL' if result.fell else 'stayed up'}, base at "
-        f"x = {result.base_final[0]:.3f} m;\n{'':<20} {_zmp_summary(result)}"
+        f"x = {base_x:.3f} m;\n{'':<20} {_zmp_summary(result)}"
     )
     for path in written:
         print(f"{'':<20} {out / path.name}")
@@ -181,7 +185,7 @@ def _cmd_robots(args: argparse.Namespace) -> int:
     return 0
 
 
-def _gait_parameters(args: argparse.Namespace):
+def _gait_parameters(args: argparse.Namespace) -> GaitParameters:
     import math
 
     from .trajectory.footsteps import GaitParameters
@@ -272,24 +276,29 @@ def _cmd_play(args: argparse.Namespace) -> int:
         from .atomic import write_atomic
 
         print(write_atomic(args.summary, json.dumps(result.summary(), indent=2) + "\n"))
-    if args.gif:
-        from .sim.render import RenderingUnavailable, render_gif
-
-        try:
-            render_gif(
-                MujocoPlant(robot),
-                result.log.configurations,
-                args.gif,
-                period=trajectory.period,
-                on_frame=Progress("rendering"),
-            )
-            print(args.gif)
-        except RenderingUnavailable as exc:
-            print(f"jacomp: no animation: {exc}", file=sys.stderr)
+    if args.gif and _write_gif(robot, result.log, args.gif, period=trajectory.period) is not None:
+        print(args.gif)
     return 1 if result.fell else 0
 
 
-def _plant_errors(args: argparse.Namespace, robot):
+def _write_gif(robot: Robot, log: SimulationLog, path: Path, *, period: float) -> Path | None:
+    """The animation of a run's measured configurations, or None (said on stderr) where offscreen
+    rendering cannot run."""
+    from .sim import MujocoPlant
+    from .sim.render import RenderingUnavailable, render_gif
+
+    if log.configurations is None:
+        raise ShapeMismatch("the log holds no configurations to render")
+    try:
+        return render_gif(
+            MujocoPlant(robot), log.configurations, path, period=period, on_frame=Progress("rendering")
+        )
+    except RenderingUnavailable as exc:
+        print(f"jacomp: no animation: {exc}", file=sys.stderr)
+        return None
+
+
+def _plant_errors(args: argparse.Namespace, robot: Robot) -> ModelErrors:
     """The plant-only errors of ``jacomp play``: mass factor, torso payload, slope."""
     import math
 
@@ -304,7 +313,9 @@ def _plant_errors(args: argparse.Namespace, robot):
     return ModelErrors(mass_scale=args.mass_scale, payload=payload, slope=slope)
 
 
-def _walker(args: argparse.Namespace, robot, trajectory, plant):
+def _walker(
+    args: argparse.Namespace, robot: Robot, trajectory: Trajectory, plant: MujocoPlant
+) -> WalkingCompensator | None:
     """The walking compensator of ``jacomp play --compensate``, or None."""
     if args.compensate is None:
         return None
@@ -328,10 +339,10 @@ def _walker(args: argparse.Namespace, robot, trajectory, plant):
 
 
 def _cmd_application(args: argparse.Namespace) -> int:
-    return _application(args.name, args.output)
+    return _application(cast("Application", args.name), args.output)
 
 
-def _application(name: str, output: Path) -> int:
+def _application(name: Application, output: Path) -> int:
     from .walking.applications import run_application
 
     result = run_application(name, output, on_sample=Progress(name))
@@ -478,7 +489,7 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     return 0 if result.stable else 1
 
 
-def _zmp_summary(result) -> str:
+def _zmp_summary(result: Playback) -> str:
     return (
         f"simulated ZMP (contact forces): worst margin {result.worst_zmp_margin * 1e3:.1f} mm, "
         f"median {result.median_zmp_margin * 1e3:.1f} mm, "
@@ -608,7 +619,7 @@ class UsageError(Exception):
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (``jacomp: error: ...``) instead of usage and exit."""
 
-    def error(self, message: str):  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
 
 

@@ -134,7 +134,7 @@ class Compensator:
 
     def singular_values(self) -> NDArray[np.float64]:
         """Singular values of the stacked joint-space J at the last step, decreasing (m,)."""
-        return np.linalg.svd(self.stack.J, compute_uv=False)
+        return np.linalg.svd(self.stack.J, compute_uv=False).astype(np.float64, copy=False)
 
     def step(self, *, q_t: ArrayLike, v_t: ArrayLike, q_a: ArrayLike, v_a: ArrayLike) -> Correction:
         """One sample: the command (q_d, q̇_d) for the precalculated and measured state."""

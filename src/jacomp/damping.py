@@ -45,7 +45,8 @@ class _AdaptiveDamping:
         raise NotImplementedError
 
     def damping(self, jacobian: NDArray[np.float64]) -> float:
-        return float(self.damping_from_sigma(np.linalg.svd(jacobian, compute_uv=False)))
+        sigma = np.linalg.svd(jacobian, compute_uv=False).astype(np.float64, copy=False)
+        return float(self.damping_from_sigma(sigma))
 
     def solve(self, jacobian: NDArray[np.float64], rhs: NDArray[np.float64]) -> InverseSolution:
         return SRInverse(self.damping(jacobian)).solve(jacobian, rhs)

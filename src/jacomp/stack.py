@@ -144,7 +144,7 @@ class TaskStack:
     def capture_targets(self) -> None:
         """Tasks without a user target hold their current value (call after `kinematics`)."""
         for task in self.tasks:
-            if task.x_d_rows is None:
+            if not task.has_target:
                 task.capture_target(self.data)
         self.targets_ready = True
 
@@ -186,7 +186,8 @@ class TaskStack:
         """The joint-space stacked Jacobian J (m, n) at configuration q (a copy)."""
         q = as_vector(q, self.robot.nq, "q")
         data = self.kinematics(q)
-        for item, rows in zip((*self.tasks, *self.constraints), self._slices):
+        items: tuple[Task | Constraint, ...] = (*self.tasks, *self.constraints)
+        for item, rows in zip(items, self._slices):
             self.J_full[rows] = item.jacobian(data)
         if self.robot.floating_base:
             self._eliminate_base()

@@ -8,9 +8,11 @@ import html
 import itertools
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..atomic import replacing, save_figure, write_atomic
@@ -26,7 +28,7 @@ def _save(fig: Figure, path: Path) -> Path:
     return save_figure(fig, path, dpi=110)
 
 
-def _shade_support(ax, analysis: TrajectoryAnalysis) -> None:
+def _shade_support(ax: Axes, analysis: TrajectoryAnalysis) -> None:
     if analysis.support is None:
         return
     right = analysis.support == 1
@@ -181,7 +183,7 @@ def _img(path: Path) -> str:
     return f'<img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
 
 
-def _table(header: list[str], rows: list[list[object]]) -> str:
+def _table(header: list[str], rows: Sequence[Sequence[object]]) -> str:
     head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
     body = "".join(
         "<tr>"

@@ -161,15 +161,15 @@ def analyze_trajectory(
     trajectory = trajectory.for_robot(robot)
     support = support_sequence(robot, trajectory) if robot.floating_base else None
     series: dict[str, NDArray[np.float64]] = {}
-    primary = None
+    stacks = []  # (J, its decomposition) per task set; the first is the primary one
     for i, task_set in enumerate(task_sets):
         J = jacobians_along(robot, trajectory, task_set, constraints=constraints, support=support)
-        decomposed = cond.decompose(J)
-        series[f"kappa[{task_set}]"] = cond.condition(decomposed)
-        if i == 0:
-            primary, primary_J, rows = decomposed, J, J.shape[1]
+        stacks.append((J, cond.decompose(J)))
+        series[f"kappa[{task_set}]"] = cond.condition(stacks[-1][1])
         if on_progress is not None:
             on_progress(i + 1, len(task_sets))
+    primary_J, primary = stacks[0]
+    rows = primary_J.shape[1]
     pinv_sigma = cond.pinv_singular_values(primary)
     series["sigma_1"] = pinv_sigma[:, 0]
     series["sigma_m"] = pinv_sigma[:, -1]

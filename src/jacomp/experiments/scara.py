@@ -14,6 +14,7 @@ from typing import Literal, get_args
 
 import numpy as np
 import pinocchio as pin
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
@@ -208,7 +209,14 @@ def _chain_points(robot: Robot, q: NDArray[np.float64], idx: tuple[int, int]) ->
 
 
 def _draw_posture(
-    ax, robot: Robot, q: NDArray[np.float64], idx, *, style: str, color: str, label: str
+    ax: Axes,
+    robot: Robot,
+    q: NDArray[np.float64],
+    idx: tuple[int, int],
+    *,
+    style: str,
+    color: str,
+    label: str,
 ) -> None:
     points = _chain_points(robot, q, idx)
     ax.plot(points[:, 0], points[:, 1], style, color=color, lw=2.5, marker="o", ms=5, label=label)
@@ -248,7 +256,7 @@ def plot_posture(path: str | Path, *, plane: Plane = "horizontal") -> Path:
     return path
 
 
-def _plane_labels(ax, plane: Plane) -> None:
+def _plane_labels(ax: Axes, plane: Plane) -> None:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]" if plane == "horizontal" else "z [m] (up)")
 

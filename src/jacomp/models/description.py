@@ -84,11 +84,11 @@ def _mounted(xml: str, rpy: list[float], where: str) -> str:
     if len(rpy) != 3 or not all(math.isfinite(float(a)) for a in rpy):
         raise RobotModelError(f"{where}: a mount is [roll, pitch, yaw] in radians, got {rpy}")
     root = ET.fromstring(xml)
-    children = {j.find("child").get("link") for j in root.iter("joint")}
+    children = {_link(j, "child") for j in root.iter("joint")}
     base = next(link.get("name") for link in root.iter("link") if link.get("name") not in children)
     rotation = pin.rpy.rpyToMatrix(*map(float, rpy))
     for joint in root.iter("joint"):
-        if joint.find("parent").get("link") != base:
+        if _link(joint, "parent") != base:
             continue
         origin = joint.find("origin")
         if origin is None:
@@ -98,6 +98,15 @@ def _mounted(xml: str, rpy: list[float], where: str) -> str:
         origin.set("xyz", " ".join(repr(float(v)) for v in rotation @ xyz))
         origin.set("rpy", " ".join(repr(float(v)) for v in pin.rpy.matrixToRpy(rotation @ old)))
     return ET.tostring(root, encoding="unicode")
+
+
+def _link(joint: ET.Element, end: str) -> str | None:
+    """The link named by a URDF joint's ``<parent>`` or ``<child>``; an element without one is
+    the URDF reader's to refuse (`RobotModelError`)."""
+    element = joint.find(end)
+    if element is None:
+        raise RobotModelError(f"joint {joint.get('name')!r} has no <{end}> link")
+    return element.get("link")
 
 
 def load_robot(name: str | Path, *, mount: str | None = None) -> Robot:

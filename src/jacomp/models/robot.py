@@ -185,14 +185,14 @@ def check_physics(root: ET.Element, where: str) -> None:
     example-robot-data models have such links, e.g. iCub's head).
     """
     for kind in ("link", "joint"):
-        names = [element.get("name") for element in root.findall(kind)]  # not the transmissions' joints
+        names = [str(element.get("name")) for element in root.findall(kind)]  # not the transmissions' joints
         repeated = sorted({n for n in names if names.count(n) > 1})
         if repeated:
             raise RobotModelError(f"{where}: {kind} names used twice: {', '.join(map(str, repeated))}")
     rigidly_attached = {
-        joint.find("child").get("link")
+        child.get("link")
         for joint in root.findall("joint")
-        if joint.get("type") == "fixed" and joint.find("child") is not None
+        if joint.get("type") == "fixed" and (child := joint.find("child")) is not None
     }
     doubtful = []
     for link in root.findall("link"):

@@ -21,7 +21,7 @@ from .plant import MujocoPlant
 from .sensors import Sensors
 
 if TYPE_CHECKING:  # the walking compensator is a controller above the plant: no import at run time
-    from ..walking.compensator import WalkingCompensator
+    from ..walking.compensator import WalkCorrection, WalkingCompensator
 
 __all__ = ["SimulationLog", "simulate"]
 
@@ -203,7 +203,7 @@ def simulate(
             com_log[k] = plant.centre_of_mass()
         if before_step is not None:
             before_step(k)
-        if walker is not None:
+        if walker is not None and sensors is not None:  # sensors come with a walker
             step = walker.step(k, q_t=q_ref[k], v_t=v_ref[k], measurement=sensors.read())
             q_d, v_d, correction = step.q_d, step.v_d, step.correction
             err_log[k] = correction.x_err
@@ -274,7 +274,7 @@ def _contact_row(plant: MujocoPlant) -> tuple[float, float, float, float]:
     return (*contact.cop, support_margin(robot, soles, contact.cop), contact.force)
 
 
-def _walk_row(step) -> list[float]:
+def _walk_row(step: WalkCorrection) -> list[float]:
     """The `_WALK_COLUMNS` of one `jacomp.walking.WalkCorrection`."""
     reference, state = step.reference, step.state
     return [

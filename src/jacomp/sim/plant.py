@@ -169,9 +169,8 @@ class MujocoPlant:
         self._ctrl = np.zeros(n)
         self._K_P, self._K_D = np.zeros(n), np.zeros(n)
         if actuation == "position":
-            K_P, K_D = robot.control[:2] if robot.control else (None, None)
-            if K_P is not None:
-                self.set_servo_gains(K_P, K_D)
+            if robot.control is not None:
+                self.set_servo_gains(robot.control.K_P, robot.control.K_D)
         self.set_state(robot.q0, np.zeros(robot.nv))
 
     # -- construction -------------------------------------------------------------------
@@ -206,15 +205,15 @@ class MujocoPlant:
             bodies[name].fullinertia = np.asarray(bodies[name].fullinertia) * scale
 
     def _add_floor(self, spec: mujoco.MjSpec) -> None:
-        soles_only = self.contacts == "soles"
-        if soles_only and self.robot.sole_size is None:
+        soles_only, sole_size = self.contacts == "soles", self.robot.sole_size
+        if soles_only and sole_size is None:
             raise RobotModelError(
                 f"{self.robot.name}: contacts='soles' needs a [soles] size in its description"
             )
         for geom in spec.geoms:  # robot geometry collides with the floor only (or not at all)
             geom.contype, geom.conaffinity = (0, 0) if soles_only else (1, 0)
-        if soles_only:
-            length, width = (self.errors.sole_scale * s for s in self.robot.sole_size)
+        if soles_only and sole_size is not None:
+            length, width = (self.errors.sole_scale * s for s in sole_size)
             for role in self._sole_roles:
                 body, placement = self._body_and_placement(spec, self.robot.frames[role])
                 box = body.add_geom(name=f"{role}_contact", type=mujoco.mjtGeom.mjGEOM_BOX)

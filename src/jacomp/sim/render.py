@@ -6,6 +6,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -14,6 +15,9 @@ from ..atomic import replacing
 from ..errors import JacompError
 from .plant import MujocoPlant
 
+if TYPE_CHECKING:  # MuJoCo is imported when rendering: it picks its OpenGL backend then
+    import mujoco
+
 __all__ = ["RenderingUnavailable", "render_gif"]
 
 
@@ -21,7 +25,7 @@ class RenderingUnavailable(JacompError):
     """Offscreen rendering cannot run here (no OpenGL: no GPU driver and no OSMesa)."""
 
 
-def _renderer(plant: MujocoPlant, height: int, width: int):
+def _renderer(plant: MujocoPlant, height: int, width: int) -> mujoco.Renderer:
     import mujoco
     from mujoco.rendering.classic import gl_context
 

@@ -45,9 +45,9 @@ class ComTask(Task):
         return write
 
     def error_writer(self, data: pin.Data, out: NDArray[np.float64]) -> Writer:
-        com, rows = data.com[0], self._row_index  # (3,) view, updated in place
+        com, rows, x_d = data.com[0], self._row_index, self.x_d_rows  # views, updated in place
 
         def write() -> None:
-            np.subtract(self.x_d_rows, com[rows], out=out)
+            np.subtract(x_d, com[rows], out=out)
 
         return write

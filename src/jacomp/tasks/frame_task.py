@@ -106,8 +106,9 @@ class FrameTask(Task):
         if self._has_orientation:
             return super().error_writer(data, out)
         translation, axes = data.oMf[self.frame_id].translation, self._linear  # view, updated in place
+        x_d = self.x_d_rows  # updated in place by set_target and capture_target
 
         def write() -> None:  # position rows only: x_d_rows are the selected position axes
-            np.subtract(self.x_d_rows, translation[axes], out=out)
+            np.subtract(x_d, translation[axes], out=out)
 
         return write

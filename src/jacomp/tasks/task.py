@@ -57,9 +57,11 @@ class Task(ABC):
         self.gain_d = as_gain(gain_d, self.dim, f"{name}: gain_d (Gamma_D)", allow_zero=True)
         self.gain_p.flags.writeable = False
         self.gain_d.flags.writeable = False
-        self._x_d: NDArray[np.float64] | None = None  # full_dim coordinates
-        self.x_d_rows: NDArray[np.float64] | None = None  # x_d in the selected rows (m,)
+        self._x_d = np.zeros(self.full_dim)  # all coordinates of x_d
+        self.x_d_rows = np.zeros(self.dim)  # x_d in the selected rows (m,), written in place
         self.xdot_d = np.zeros(self.dim)
+        self.has_target = False
+        """True once x_d is set or captured."""
         self.holds_measured = True
 
     @property
@@ -75,7 +77,7 @@ class Task(ABC):
     @property
     def target(self) -> NDArray[np.float64] | None:
         """x_d in the selected axes (m,), or None until set or captured."""
-        return None if self.x_d_rows is None else self.x_d_rows.copy()
+        return self.x_d_rows.copy() if self.has_target else None
 
     def set_target(self, x_d: ArrayLike, xdot_d: ArrayLike | None = None) -> None:
         """Set x_d (m,) and optionally ẋ_d (m,) in the selected axes, world frame, metres."""
@@ -85,21 +87,24 @@ class Task(ABC):
             if xdot_d is None
             else as_vector(xdot_d, self.dim, f"{self.name}: target velocity")
         )
-        full = np.zeros(self.full_dim) if self._x_d is None else self._x_d.copy()
-        full[self.rows] = x_sel
-        self._x_d, self.x_d_rows, self.xdot_d = full, full[self.rows], xdot
-        self.holds_measured = False
+        if not self.has_target:
+            self._x_d[...] = 0.0
+        self._x_d[self.rows] = x_sel
+        self.x_d_rows[...] = x_sel
+        self.xdot_d = xdot
+        self.has_target, self.holds_measured = True, False
 
     def capture_target(self, data: pin.Data) -> None:
         """Hold the current value: x_d := x_a (used at the first step when no target was set)."""
-        self._x_d = self.value(data).copy()
-        self.x_d_rows = self._x_d[self.rows]
+        self._x_d[...] = self.value(data)
+        self.x_d_rows[...] = self._x_d[self.rows]
         self.xdot_d = np.zeros(self.dim)
+        self.has_target = True
 
     def release_target(self) -> None:
         """Forget a captured target so that the next first step captures it again."""
         if self.holds_measured:
-            self._x_d = self.x_d_rows = None
+            self.has_target = False
 
     @abstractmethod
     def value(self, data: pin.Data) -> NDArray[np.float64]:

@@ -135,7 +135,7 @@ def check_trajectory(robot: Robot, trajectory: Trajectory, *, tolerance: float =
     model, data = robot.model, robot.model.createData()
     sole_ids = {side: robot.frame_id(robot.frame(f"{side}_sole")) for side in SIDES}
     com = np.empty((len(q), 3))
-    soles = {side: [] for side in SIDES}
+    soles: dict[str, list[pin.SE3]] = {side: [] for side in SIDES}
     for k in range(len(q)):
         com[k] = pin.centerOfMass(model, data, q[k])
         pin.updateFramePlacements(model, data)

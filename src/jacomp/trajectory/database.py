@@ -78,7 +78,7 @@ class StepDatabase:
                 return e
         raise GaitNotFound(name, self.names(), database=str(self.root))
 
-    def select(self, **criteria: float) -> GaitEntry:
+    def select(self, **criteria: float | None) -> GaitEntry:
         """The gait nearest to the criteria (length, width, turn, duration, steps; scaled)."""
         unknown = sorted(set(criteria) - set(_SCALES))
         if unknown:

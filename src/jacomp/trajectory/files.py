@@ -137,7 +137,7 @@ class Trajectory:
                 f"t must increase strictly; t[{i}] = {float(t[i])!r} s follows {float(t[i - 1])!r} s"
             )
         n_samples = t.shape[0]
-        if isinstance(self.joint_names, str):
+        if isinstance(self.joint_names, str):  # type: ignore[unreachable]  # user input, typed or not
             raise InvalidParameter(
                 f"joint_names: expected a sequence of names, got the string {self.joint_names!r}"
             )
@@ -177,8 +177,8 @@ class Trajectory:
         for key, value in metadata.items():
             if (problem := _metadata_problem(key, value)) is not None:
                 raise InvalidParameter(problem)
-        for name, value in [("t", t), ("joint_names", names), ("q", q), ("base", base)]:
-            object.__setattr__(self, name, value)
+        for field_name, field_value in [("t", t), ("joint_names", names), ("q", q), ("base", base)]:
+            object.__setattr__(self, field_name, field_value)
         object.__setattr__(self, "plan", plan)
         object.__setattr__(self, "metadata", metadata)
 
@@ -341,7 +341,7 @@ def write_trajectory(trajectory: Trajectory, path: str | os.PathLike[str]) -> Pa
             arrays["base"] = trajectory.base
         arrays.update(trajectory.plan)
         buffer = io.BytesIO()
-        np.savez_compressed(buffer, **arrays)
+        np.savez_compressed(buffer, allow_pickle=False, **arrays)
         write_atomic_bytes(path, buffer.getvalue())  # the old file or the whole new one, never half
     return path
 
@@ -622,9 +622,9 @@ def _layout(header: list[str], robot: Robot | None, fail: ErrorAt) -> _Layout:
     if not joints:
         raise fail("no joint columns")
     if robot is not None:
-        problem = _robot_mismatch(robot, [header[j] for j in joints], has_base=bool(present))
-        if problem is not None:
-            raise fail(problem[0], column=problem[1])
+        mismatch = _robot_mismatch(robot, [header[j] for j in joints], has_base=bool(present))
+        if mismatch is not None:
+            raise fail(mismatch[0], column=mismatch[1])
     base = [seen[name] for name in BASE_COLUMNS] if present else None
     return _Layout(joints, base, plan)
 

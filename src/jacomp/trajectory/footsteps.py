@@ -155,11 +155,11 @@ def sample_plan(plan: FootPlan, T: float) -> PlanSamples:
     p = plan.parameters
     positive(T, "T")
     n = round(p.total_time / T) + 1
-    t = np.arange(n) * T
+    t = np.arange(n, dtype=np.float64) * T
     sample = np.arange(n)
     at = lambda seconds: round(seconds / T)  # noqa: E731  (phases on whole samples: a partition)
-    feet = {side: np.empty((n, 4)) for side in ("left", "right")}
-    contact = {side: np.ones(n, dtype=bool) for side in ("left", "right")}
+    feet: dict[Side, NDArray[np.float64]] = {side: np.empty((n, 4)) for side in SIDES}
+    contact: dict[Side, NDArray[np.bool_]] = {side: np.ones(n, dtype=bool) for side in SIDES}
     support = np.zeros(n, dtype=np.int8)
     zmp = np.empty((n, 2))
     index = {"left": 0, "right": 0}  # current footprint of each foot

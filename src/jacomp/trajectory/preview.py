@@ -120,10 +120,10 @@ class PreviewController:
         B = np.array([dt**3 / 6.0, dt**2 / 2.0, dt])
         C = np.array([1.0, 0.0, -z_c / g])
         Gi, Gx, Gd = _preview_gains(A, B, C, Qe=Qe, Qx=Qx, R=R, steps=steps)
-        for name, value in (("A", A), ("B", B), ("C", C), ("Gi", Gi), ("Gx", Gx), ("Gd", Gd)):
-            if isinstance(value, np.ndarray):
-                value.flags.writeable = False
-            object.__setattr__(self, name, value)
+        for name, array in (("A", A), ("B", B), ("C", C), ("Gi", Gi), ("Gx", Gx), ("Gd", Gd)):
+            if isinstance(array, np.ndarray):
+                array.flags.writeable = False
+            object.__setattr__(self, name, array)
 
     @property
     def preview_steps(self) -> int:
@@ -153,7 +153,7 @@ class PreviewController:
         if com0 is None:
             c0 = ref[0].copy()
         else:
-            c0 = as_vector([com0] if axes == 1 and np.ndim(com0) == 0 else com0, axes, "com0")
+            c0 = as_vector(np.reshape(com0, 1) if axes == 1 and np.ndim(com0) == 0 else com0, axes, "com0")
 
         # Positions relative to com0: with a truncated horizon Gx[0] + Σ Gd ≠ 0 (+0.4 % of Gx[0]
         # for the defaults), so the law in absolute coordinates would push a CoM at rest over a

@@ -16,12 +16,13 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Literal, NamedTuple, get_args
 
 import numpy as np
 from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
 from ..atomic import save_figure, staged_folder, write_atomic
 from ..errors import InvalidParameter
@@ -31,27 +32,38 @@ from ..sim.playback import Playback, play
 from ..trajectory.footsteps import GaitParameters
 from ..trajectory.gait import generate_gait
 from .compensator import WalkingCompensator
+from .feedback import Feedback
 
 __all__ = ["APPLICATIONS", "Application", "ApplicationResult", "run_application"]
 
 Application = Literal["payload", "slope", "swing-out"]
 APPLICATIONS: tuple[str, ...] = get_args(Application)
 
+
+class _Setting(NamedTuple):
+    gait: GaitParameters
+    errors: Callable[[float], ModelErrors]
+    """The plant's errors for the robot's total mass (kg)."""
+    feedback: Feedback
+    swing_outward: float = 0.0
+
+
 _SETTINGS = {
-    "payload": dict(
-        gait=GaitParameters(steps=10, length=0.06),
-        errors=lambda mass: ModelErrors(payload=Payload(0.3 * mass, "torso", (-0.08, 0.0, 0.05))),
-        walker=dict(feedback="zmp"),
+    "payload": _Setting(
+        GaitParameters(steps=10, length=0.06),
+        lambda mass: ModelErrors(payload=Payload(0.3 * mass, "torso", (-0.08, 0.0, 0.05))),
+        feedback="zmp",
     ),
-    "slope": dict(
-        gait=GaitParameters(steps=10, length=0.06),
-        errors=lambda mass: ModelErrors(slope=Slope(math.radians(5.0), "up")),
-        walker=dict(feedback="com"),
+    "slope": _Setting(
+        GaitParameters(steps=10, length=0.06),
+        lambda mass: ModelErrors(slope=Slope(math.radians(5.0), "up")),
+        feedback="com",
     ),
-    "swing-out": dict(
-        gait=GaitParameters(steps=6, length=0.06, width=0.08),
-        errors=lambda mass: ModelErrors(sole_scale=1.15),
-        walker=dict(feedback="com", swing_outward=0.01),
+    "swing-out": _Setting(
+        GaitParameters(steps=6, length=0.06, width=0.08),
+        lambda mass: ModelErrors(sole_scale=1.15),
+        feedback="com",
+        swing_outward=0.01,
     ),
 }
 
@@ -72,11 +84,17 @@ def run_application(
     settings = _SETTINGS[name]
     out = Path(output)
     robot = load_robot("biped17")
-    trajectory = generate_gait(robot, settings["gait"]).trajectory
-    errors = settings["errors"](sum(inertia.mass for inertia in robot.model.inertias))
+    trajectory = generate_gait(robot, settings.gait).trajectory
+    errors = settings.errors(sum(inertia.mass for inertia in robot.model.inertias))
     runs = {}
     for arm in ("open-loop", "compensated"):
-        walker = WalkingCompensator(robot, trajectory, **settings["walker"]) if arm == "compensated" else None
+        walker = (
+            WalkingCompensator(
+                robot, trajectory, feedback=settings.feedback, swing_outward=settings.swing_outward
+            )
+            if arm == "compensated"
+            else None
+        )
         plant = MujocoPlant(robot, errors=errors)
         runs[arm] = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker, on_sample=on_sample)
     with staged_folder(out, run=f"jacomp application {name}") as stage:  # all the files or none
@@ -88,7 +106,9 @@ def run_application(
     return ApplicationResult(name, runs["open-loop"], runs["compensated"], files)
 
 
-def _figure(name: str, runs: dict[str, Playback], plan, path: Path) -> Path:
+def _figure(
+    name: str, runs: dict[str, Playback], plan: Mapping[str, NDArray[np.float64]], path: Path
+) -> Path:
     figure = Figure(figsize=(9, 6.5), layout="constrained")
     top, middle, bottom = figure.subplots(3, 1, sharex=True)
     colours = {"open-loop": "tab:red", "compensated": "tab:blue"}

@@ -384,7 +384,7 @@ def _single_supports(plan: WalkPlan) -> tuple[NDArray[np.float64], ...]:
     n = len(plan)
     progress, remaining = np.full(n, np.nan), np.full(n, np.nan)
     landing = np.full((n, 2), np.nan)
-    single = ~plan.contact.all(axis=0)
+    single = ~np.all(plan.contact, axis=0)
     k = 0
     while k < n:
         if not single[k]:

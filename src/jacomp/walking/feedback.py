@@ -269,11 +269,10 @@ class FeedbackLaw:
         if window >= 0:
             measured, planned = (com, com_plan) if self.feedback == "com" else (zmp, zmp_plan)
             residual = measured - (planned + offset)
-            if not np.isfinite(residual).all():
-                residual = None  # no contact force to measure a ZMP from
-            elif window == 2:
+            finite = np.isfinite(residual).all()  # else no contact force to measure a ZMP from
+            if finite and window == 2:
                 self._disturbance += self._standing_gain * (residual - self._disturbance)
-            else:
+            elif finite:
                 self._sum += residual
                 self._count += 1
         if self.feedback != "dcm":
