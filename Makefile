@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test quick lint typecheck bench clean osmesa
+.PHONY: demo test quick lint typecheck docs bench clean osmesa
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 demo: $(STAMP) osmesa
 	$(BIN)/jacomp demo -o jacomp-out
 
-test: $(STAMP) lint typecheck osmesa
+test: $(STAMP) lint typecheck docs osmesa
 	$(BIN)/python -m pytest -q
 
 # Fast feedback while developing: everything but the tests marked slow (simulations, gaits, CLI runs).
@@ -42,8 +42,12 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
+# The API site from the docstrings (mkdocs.yml), warnings as errors, into site/.
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict --quiet
+
 bench: $(STAMP)
 	$(BIN)/python benchmarks/step.py
 
 clean:
-	rm -rf $(VENV) jacomp-out build src/*.egg-info
+	rm -rf $(VENV) jacomp-out build site src/*.egg-info

@@ -107,10 +107,12 @@ class Compensator:
 
     @property
     def tasks(self) -> tuple[Task, ...]:
+        """The tasks x_c of the stack, in the order of their rows."""
         return self.stack.tasks
 
     @property
     def constraints(self) -> tuple[Constraint, ...]:
+        """The constraints J_c q̇ = c of the stack, after the tasks' rows."""
         return self.stack.constraints
 
     @property
@@ -120,6 +122,7 @@ class Compensator:
 
     @property
     def support(self) -> str | None:
+        """The support frame held by the ground (floating base), or None for a fixed base."""
         return self.stack.support
 
     def set_support(self, frame: str) -> None:

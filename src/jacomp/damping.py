@@ -49,6 +49,7 @@ class _AdaptiveDamping:
         return float(self.damping_from_sigma(sigma))
 
     def solve(self, jacobian: NDArray[np.float64], rhs: NDArray[np.float64]) -> InverseSolution:
+        """q̇ (n,) for J (m, n) and the task velocity rhs (m,), as Buss & Kim's SDLS increment over T."""
         return SRInverse(self.damping(jacobian)).solve(jacobian, rhs)
 
 
@@ -110,6 +111,7 @@ class SelectivelyDampedLS:
         positive(self.T, "T (sample period, s)")
 
     def solve(self, jacobian: NDArray[np.float64], rhs: NDArray[np.float64]) -> InverseSolution:
+        """q̇ (n,) for J (m, n) and the task velocity rhs (m,), as Buss & Kim's SDLS increment over T."""
         U, sigma, Vt = np.linalg.svd(jacobian, full_matrices=False)
         if not sigma[0] > 0.0:
             raise SingularJacobian(math.inf, math.inf)

@@ -50,7 +50,8 @@ class InverseSolution(NamedTuple):
 class Inverse(Protocol):
     """What the compensator needs from an inverse: q̇ = J^inv rhs for J (m, n), rhs (m,)."""
 
-    def solve(self, jacobian: NDArray[np.float64], rhs: NDArray[np.float64]) -> InverseSolution: ...
+    def solve(self, jacobian: NDArray[np.float64], rhs: NDArray[np.float64]) -> InverseSolution:
+        """q̇ = J^inv rhs (n,) for J (m, n) and rhs (m,), with the estimated condition number of the solve."""
 
 
 @lru_cache(maxsize=64)
@@ -101,6 +102,7 @@ class PseudoInverse:
         positive(self.max_condition, "max_condition")
 
     def solve(self, jacobian: NDArray[np.float64], rhs: NDArray[np.float64]) -> InverseSolution:
+        """q̇ = J^# rhs (n,) for J (m, n), rhs (m,), with J^# the pseudoinverse of eq. (2)."""
         y, condition = _factor(jacobian, 0.0, rhs)
         if condition > self.max_condition:
             raise SingularJacobian(condition, self.max_condition)
@@ -128,6 +130,7 @@ class SRInverse:
         non_negative(self.k, "k (SR-inverse weighting)")
 
     def solve(self, jacobian: NDArray[np.float64], rhs: NDArray[np.float64]) -> InverseSolution:
+        """q̇ = J^* rhs (n,) for J (m, n), rhs (m,), with J^* the SR-inverse of eq. (16)."""
         y, condition = _factor(jacobian, self.k, rhs)
         if math.isinf(condition):
             raise SingularJacobian(condition, math.inf)

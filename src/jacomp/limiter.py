@@ -54,6 +54,7 @@ from .errors import InvalidParameter
 __all__ = ["BoundForm", "LyapunovLimiter", "VelocityBound", "velocity_bound"]
 
 BoundForm = Literal["paper", "derived", "pd"]
+"""Reading of the Lyapunov bound (14): as printed, as derived, or for the PD law of eq. (11)."""
 _FORMS = ("paper", "derived", "pd")
 
 

@@ -29,6 +29,7 @@ REFERENCE_TOLERANCE = 1e-6
 """How far (rad, m) the precalculated q_t may be beyond a position limit before it is refused."""
 
 LimitPolicy = Literal["scale", "raise"]
+"""What `JointLimits` does with a command beyond a limit: scale the correction, or raise."""
 DEFAULT_LIMIT_POLICY: LimitPolicy = "scale"
 """What the compensator does at a joint limit by default."""
 

@@ -50,8 +50,11 @@ __all__ = [
 ]
 
 Experiment = Literal["foot-out", "hip-shift", "hip-shift-hold-foot"]
+"""The three Scara experiments of Sec. III (Figs. 3 and 4)."""
 Plane = Literal["horizontal", "vertical"]
+"""scara4's plane of motion: horizontal (x, y) or vertical (x, z), where gravity acts."""
 EXPERIMENTS: tuple[Experiment, ...] = get_args(Experiment)
+"""Every `Experiment`, in the paper's order."""
 
 TOLERANCE = 1e-3
 """Settling band in metres: an experiment has settled once its task error stays below 1 mm."""

@@ -89,10 +89,12 @@ class Robot:
 
     @property
     def nq(self) -> int:
+        """Size of a configuration q in Pinocchio's layout (base pose as xyz + quaternion first)."""
         return self.model.nq
 
     @property
     def nv(self) -> int:
+        """Size of a velocity v in Pinocchio's layout (base twist first, 6 for a free-flyer)."""
         return self.model.nv
 
     @property
@@ -102,6 +104,7 @@ class Robot:
 
     @property
     def frame_names(self) -> tuple[str, ...]:
+        """Names of the model's frames, each once, in Pinocchio's order."""
         return tuple(dict.fromkeys(f.name for f in self.model.frames))
 
     def frame_id(self, name: str) -> int:
@@ -120,6 +123,7 @@ class Robot:
 
     @property
     def robot_name_or_file(self) -> str:
+        """The URDF path the robot was loaded from, or its name, for messages."""
         return str(self.source) if self.source is not None else self.name
 
     def frame(self, role: str) -> str:

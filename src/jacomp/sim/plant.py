@@ -322,10 +322,12 @@ class MujocoPlant:
     # -- state --------------------------------------------------------------------------
     @property
     def time(self) -> float:
+        """Simulated time since the last reset, s."""
         return float(self.data.time)
 
     @property
     def timestep(self) -> float:
+        """MuJoCo's physics timestep, s."""
         return float(self.model.opt.timestep)
 
     def set_state(self, q: ArrayLike, v: ArrayLike) -> None:

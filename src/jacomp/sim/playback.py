@@ -63,6 +63,7 @@ class Playback(NamedTuple):
 
     @property
     def real_time_factor(self) -> float:
+        """Simulated time over wall-clock time (inf if the wall time is 0)."""
         return self.simulated / self.wall if self.wall > 0 else float("inf")
 
     def summary(self) -> dict[str, float | bool | None]:

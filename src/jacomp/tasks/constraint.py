@@ -25,10 +25,12 @@ class Constraint:
 
     @property
     def dim(self) -> int:
+        """Number of rows m_c of the constraint (those of its task)."""
         return self.task.dim
 
     @property
     def labels(self) -> tuple[str, ...]:
+        """Names of the constraint's rows, e.g. ``("foot_x", "foot_y")``."""
         return self.task.labels
 
     def _as_velocity(self, c: ArrayLike) -> NDArray[np.float64]:

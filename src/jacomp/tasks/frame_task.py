@@ -59,6 +59,7 @@ class FrameTask(Task):
 
     @property
     def has_orientation(self) -> bool:
+        """True when the task has angular rows (its target is then a ``pin.SE3``)."""
         return self._has_orientation
 
     def value(self, data: pin.Data) -> NDArray[np.float64]:

@@ -82,6 +82,7 @@ class CheckReport:
         return f"median {median * 1e3:.2f} mm, worst {worst * 1e3:.1f} mm"
 
     def lines(self) -> list[str]:
+        """One line per check (ok, FAIL or -- when not judged) with its figure, for the terminal."""
         mark = lambda ok: "ok  " if ok else "FAIL"  # noqa: E731
         mm, tol = 1e3, self.tolerance
         skip = "--  "

@@ -65,14 +65,18 @@ class GaitEntry:
 
 @dataclass(frozen=True)
 class StepDatabase:
+    """A folder of precalculated gaits with its ``index.toml`` (`open_database`)."""
+
     root: Path
     robot: str
     entries: tuple[GaitEntry, ...]
 
     def names(self) -> tuple[str, ...]:
+        """The gaits' names, in the index's order."""
         return tuple(e.name for e in self.entries)
 
     def entry(self, name: str) -> GaitEntry:
+        """The gait named ``name``; `GaitNotFound` lists the others."""
         for e in self.entries:
             if e.name == name:
                 return e
@@ -93,6 +97,7 @@ class StepDatabase:
         return min(self.entries, key=distance)
 
     def load(self, entry: GaitEntry | str, robot: Robot | None = None) -> Trajectory:
+        """The gait's trajectory (checked against ``robot`` when given)."""
         entry = self.entry(entry) if isinstance(entry, str) else entry
         return read_trajectory(self.root / entry.file, robot=robot)
 

@@ -76,6 +76,7 @@ class GaitParameters:
 
     @property
     def total_time(self) -> float:
+        """Length of the whole walk, s: standing start, the steps, standing end."""
         return self.walk_start + self.steps * self.duration + self.end
 
 

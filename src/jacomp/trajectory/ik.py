@@ -26,6 +26,8 @@ __all__ = ["IKResult", "WholeBodyIK"]
 
 
 class IKResult(NamedTuple):
+    """The whole-body IK's configuration and how far it is from its targets."""
+
     q: NDArray[np.float64]
     """Full configuration (nq,) with the base that puts the support sole on its target."""
     residual: float

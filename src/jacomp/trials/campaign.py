@@ -29,7 +29,9 @@ from .summary import CampaignSummary, summarise
 __all__ = ["CONFIG_NAME", "RESULTS_NAME", "CampaignRun", "run_campaign"]
 
 CONFIG_NAME = "campaign.toml"
+"""Name of the copy of the campaign configuration kept in the output folder."""
 RESULTS_NAME = "trials.jsonl"
+"""Name of the results file in the output folder: one JSON line per trial."""
 
 
 class CampaignRun(NamedTuple):

@@ -33,7 +33,9 @@ __all__ = [
 ]
 
 ControllerKind = Literal["open_loop", "compensated"]
+"""A campaign controller: the open-loop playback or the walking compensator."""
 CONTROLLER_KINDS: tuple[str, ...] = get_args(ControllerKind)
+"""Every `ControllerKind`."""
 _TOP_KEYS = ("name", "robot", "seed", "trials", "walk", "controllers", "common", "levels", "margins")
 
 
@@ -86,9 +88,11 @@ class Campaign:
         return next((c for c in self.controllers if c.kind == "open_loop"), None)
 
     def controller(self, name: str) -> Controller:
+        """The controller named ``name``."""
         return next(c for c in self.controllers if c.name == name)
 
     def level(self, name: str) -> ErrorLevel:
+        """The error level named ``name``."""
         return next(level for level in self.levels if level.name == name)
 
 

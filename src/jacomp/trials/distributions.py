@@ -44,10 +44,12 @@ class Fixed:
     value: float | int | str
 
     def draw(self, rng: np.random.Generator, size: int | None = None) -> float | int | str | NDArray:
+        """One value (``size`` None) or ``size`` values drawn with ``rng``."""
         return self.value if size is None else np.full(size, self.value)
 
     @property
     def bounds(self) -> tuple[float, float]:
+        """The smallest and largest value a draw can take (-inf, inf when unbounded or not numbers)."""
         return (self.value, self.value) if is_number(self.value) else (-math.inf, math.inf)
 
 
@@ -59,11 +61,13 @@ class Uniform:
     high: float
 
     def draw(self, rng: np.random.Generator, size: int | None = None) -> float | NDArray:
+        """One value (``size`` None) or ``size`` values drawn with ``rng``."""
         value = rng.uniform(self.low, self.high, size)
         return float(value) if size is None else value
 
     @property
     def bounds(self) -> tuple[float, float]:
+        """The smallest and largest value a draw can take (-inf, inf when unbounded or not numbers)."""
         return (self.low, self.high)
 
 
@@ -75,11 +79,13 @@ class Normal:
     std: float
 
     def draw(self, rng: np.random.Generator, size: int | None = None) -> float | NDArray:
+        """One value (``size`` None) or ``size`` values drawn with ``rng``."""
         value = rng.normal(self.mean, self.std, size)
         return float(value) if size is None else value
 
     @property
     def bounds(self) -> tuple[float, float]:
+        """The smallest and largest value a draw can take (-inf, inf when unbounded or not numbers)."""
         return (self.mean, self.mean) if self.std == 0 else (-math.inf, math.inf)
 
 
@@ -91,11 +97,13 @@ class Integers:
     high: int
 
     def draw(self, rng: np.random.Generator, size: int | None = None) -> int | NDArray:
+        """One value (``size`` None) or ``size`` values drawn with ``rng``."""
         value = rng.integers(self.low, self.high, size, endpoint=True)
         return int(value) if size is None else value
 
     @property
     def bounds(self) -> tuple[float, float]:
+        """The smallest and largest value a draw can take (-inf, inf when unbounded or not numbers)."""
         return (self.low, self.high)
 
 
@@ -106,6 +114,7 @@ class Choice:
     options: tuple[float | int | str, ...]
 
     def draw(self, rng: np.random.Generator, size: int | None = None) -> float | int | str | NDArray:
+        """One value (``size`` None) or ``size`` values drawn with ``rng``."""
         picks = rng.integers(0, len(self.options), size)
         if size is None:
             return self.options[int(picks)]
@@ -113,12 +122,14 @@ class Choice:
 
     @property
     def bounds(self) -> tuple[float, float]:
+        """The smallest and largest value a draw can take (-inf, inf when unbounded or not numbers)."""
         if all(is_number(o) for o in self.options):
             return (min(self.options), max(self.options))
         return (-math.inf, math.inf)
 
 
 Distribution = Fixed | Uniform | Normal | Integers | Choice
+"""A seeded distribution of one quantity of an error level (docs/trials.md)."""
 
 
 def parse_quantity(

@@ -51,7 +51,10 @@ class Progress(NamedTuple):
 
 
 class Executor(Protocol):
-    def submit(self, task: TrialTask) -> None: ...
+    """Runs trial tasks: `SerialExecutor` in this process, `DaskExecutor` on a cluster."""
+
+    def submit(self, task: TrialTask) -> None:
+        """Queue ``task``; its record comes out of `completed`."""
 
     def completed(self) -> Iterator[TrialRecord]:
         """Records as tasks finish, including tasks submitted meanwhile; ends when none is left."""
@@ -178,9 +181,11 @@ class SerialExecutor:
         self._queue: deque[TrialTask] = deque()
 
     def submit(self, task: TrialTask) -> None:
+        """Queue ``task``; its record comes out of `completed`."""
         self._queue.append(task)
 
     def completed(self) -> Iterator[TrialRecord]:
+        """Records as tasks finish, including tasks submitted meanwhile; ends when none is left."""
         while self._queue:
             yield run_trial(self.campaign, self._queue.popleft())
 
@@ -196,9 +201,11 @@ class DaskExecutor:
         self._running = as_completed()
 
     def submit(self, task: TrialTask) -> None:
+        """Queue ``task``; its record comes out of `completed`."""
         self._running.add(self.client.submit(run_trial, self._campaign, task, pure=False))
 
     def completed(self) -> Iterator[TrialRecord]:
+        """Records as tasks finish, including tasks submitted meanwhile; ends when none is left."""
         for future in self._running:
             yield future.result()
 

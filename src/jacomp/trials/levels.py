@@ -44,7 +44,9 @@ __all__ = [
 ]
 
 Disturbance = Literal["payload", "slope", "push"]
+"""A disturbance whose size the robustness margins bisect."""
 DISTURBANCES: tuple[str, ...] = get_args(Disturbance)
+"""Every `Disturbance`."""
 SIZE_KEY: dict[str, str] = {"payload": "fraction", "slope": "angle_deg", "push": "delta_v"}
 """The key that sets each disturbance's size (the robustness margins bisect it)."""
 
@@ -57,6 +59,7 @@ PUSH_DIRECTIONS: dict[str, tuple[float, float, float]] = {
 """Push directions in the world frame of the walk's start (x forward, y to the left)."""
 
 SENSOR_KEYS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(SensorModel))
+"""The keys of a level's ``sensors`` table: the fields of `jacomp.sim.sensors.SensorModel`."""
 ERROR_KEYS: tuple[str, ...] = (
     "mass_scale",
     "com_offset",
@@ -69,6 +72,7 @@ ERROR_KEYS: tuple[str, ...] = (
     "push",
     "sensors",
 )
+"""The keys of an error level (docs/trials.md)."""
 
 
 @dataclass(frozen=True)

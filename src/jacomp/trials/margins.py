@@ -34,6 +34,7 @@ DEFAULT_ITERATIONS = 4
 """Halvings of the bracket after its two ends: the margin to (high - low) / 16."""
 
 UNITS: dict[str, str] = {"payload": "fraction of the total mass", "slope": "degrees", "push": "Δv, m/s"}
+"""Unit of each disturbance's size, for reports."""
 
 
 @dataclass(frozen=True)

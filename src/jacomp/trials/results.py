@@ -19,7 +19,9 @@ from ..errors import ResultsFormatError
 __all__ = ["RecordKey", "ResultsFile", "TrialKind", "TrialRecord", "TrialTask", "encode"]
 
 TrialKind = Literal["trial", "margin"]
+"""A trial drawn for a level, or one run of a robustness margin's bisection."""
 RecordKey = tuple[str, str, int, str, int]
+"""(kind, level, trial, controller, iteration): what identifies a record in the results file."""
 
 
 class TrialTask(NamedTuple):
@@ -38,6 +40,7 @@ class TrialTask(NamedTuple):
 
     @property
     def key(self) -> RecordKey:
+        """The task's `RecordKey`."""
         return (self.kind, self.level, self.trial, self.controller, self.iteration)
 
 
@@ -55,13 +58,16 @@ class TrialRecord:
 
     @property
     def key(self) -> RecordKey:
+        """The task's `RecordKey`."""
         return self.task.key
 
     @property
     def fell(self) -> bool:
+        """True when the robot fell or the run failed."""
         return self.error is not None or bool(self.summary.get("fell"))
 
     def to_json(self) -> dict[str, object]:
+        """The record as one line of the results file."""
         task = self.task
         line: dict[str, object] = {"kind": task.kind, "level": task.level, "trial": task.trial}
         line["controller"] = task.controller

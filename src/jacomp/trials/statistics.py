@@ -36,6 +36,8 @@ BAR_RATIO = 0.1
 
 
 class Interval(NamedTuple):
+    """A confidence interval [low, high] of a proportion."""
+
     low: float
     high: float
 

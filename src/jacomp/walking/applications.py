@@ -37,7 +37,9 @@ from .feedback import Feedback
 __all__ = ["APPLICATIONS", "Application", "ApplicationResult", "run_application"]
 
 Application = Literal["payload", "slope", "swing-out"]
+"""The applications of Sec. II on a walking robot."""
 APPLICATIONS: tuple[str, ...] = get_args(Application)
+"""Every `Application`."""
 
 
 class _Setting(NamedTuple):
@@ -69,6 +71,8 @@ _SETTINGS = {
 
 
 class ApplicationResult(NamedTuple):
+    """An application's two runs, open loop and compensated, and the files written."""
+
     name: str
     open_loop: Playback
     compensated: Playback

@@ -185,10 +185,12 @@ class WalkingCompensator:
 
     @property
     def labels(self) -> tuple[str, ...]:
+        """Names of the task rows of the compensator."""
         return self._compensators[0].labels
 
     @property
     def feedback(self) -> Feedback:
+        """The feedback law in use."""
         return self.law.feedback
 
     def reset(self) -> None:

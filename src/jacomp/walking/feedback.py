@@ -92,7 +92,9 @@ class GainWarning(UserWarning):
 
 
 Feedback = Literal["com", "zmp", "dcm"]
+"""The walking feedback laws: CoM, ZMP or DCM (docs/walking.md)."""
 FEEDBACKS: tuple[str, ...] = get_args(Feedback)
+"""Every `Feedback`."""
 
 
 @dataclass(frozen=True)
@@ -231,6 +233,7 @@ class FeedbackLaw:
         self._shift_velocity = np.zeros(2)
 
     def reset(self) -> None:
+        """Forget what was learnt: back to the state at the start of a walk."""
         for state in (self._disturbance, self._sum, self._shift, self._shift_velocity):
             state[...] = 0.0
         self._strides[...] = np.nan

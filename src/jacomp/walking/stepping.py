@@ -114,6 +114,7 @@ class SwingOffset:
         self._previous = np.zeros(2)
 
     def reset(self) -> None:
+        """Back to no offset, as at the start of a walk."""
         self.value[:] = 0.0
         self._lift[:] = 0.0
         self._target[:] = 0.0
