@@ -11,6 +11,7 @@ MODULES = [
     "jacomp.inverses",
     "jacomp.compensator",
     "jacomp.stack",
+    "jacomp.state",
     "jacomp.tasks",
     "jacomp.models",
     "jacomp.sim",

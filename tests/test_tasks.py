@@ -6,6 +6,7 @@ import pytest
 from conftest import random_configuration
 
 import jacomp as jc
+from jacomp.state import Kinematics
 
 EPS = 1e-6
 
@@ -133,3 +134,56 @@ def test_constraint_velocity(scara):
     with pytest.raises(jc.NonFiniteValue):
         move.set_velocity([np.nan, 0.0])
     np.testing.assert_array_equal(move.c, [0.1, 0.0])
+
+
+class _FrameHeight(jc.Task):
+    """A new task type in a few lines: the height of a frame, from its value and Jacobian."""
+
+    def __init__(self, robot, frame):
+        super().__init__(robot, rows=(2,), name=frame, labels=(f"{frame}_z",), gain_p=2.0, gain_d=0.0)
+        self.frame_id = robot.frame_id(frame)
+
+    @property
+    def kinematics(self):
+        return Kinematics(frames=(self.frame_id,))
+
+    def value(self, data):
+        return data.oMf[self.frame_id].translation
+
+    def jacobian(self, data):
+        return pin.getFrameJacobian(self.robot.model, data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)[2:3]
+
+
+def test_a_new_task_type_is_one_small_class(talos):
+    q = pin.integrate(talos.model, talos.q0, 0.1 * np.ones(talos.nv))
+    custom = _FrameHeight(talos, "right_sole_link")
+    reference = jc.FrameTask(talos, "right_sole_link", axes="z", gain_p=2.0, gain_d=0.0)
+    stacks = []
+    for task in (custom, reference):
+        task.set_target([0.1])
+        stacks.append(jc.TaskStack(talos, [task], support="left_sole_link"))
+        stacks[-1].update(q, np.zeros(talos.nv))
+    np.testing.assert_allclose(stacks[0].J, stacks[1].J, atol=1e-12)
+    np.testing.assert_allclose(stacks[0].rhs, stacks[1].rhs, atol=1e-12)
+    assert stacks[0].state.needs == Kinematics(frames=(custom.frame_id,))
+
+
+def test_kinematics_needs_are_united():
+    assert Kinematics((3,), com=False).union(Kinematics((1, 3), com=True)) == Kinematics((1, 3), True)
+    assert Kinematics((3,)).union(Kinematics(None)) == Kinematics(None, False)
+
+
+def test_stack_buffers_and_task_velocities_are_read_only(scara):
+    foot = jc.FrameTask(scara, "foot", axes="xy")
+    hold = jc.Constraint(jc.FrameTask(scara, "hip", axes="x"))
+    stack = jc.TaskStack(scara, [foot], [hold])
+    stack.update(scara.q0, np.zeros(4))
+    for array in (stack.J, stack.J_full, stack.rhs, stack.x_err, stack.xdot_d, foot.xdot_d, hold.c):
+        with pytest.raises(ValueError, match="read-only"):
+            array[...] = 1.0
+    foot.set_target([2.0, 0.0], xdot_d=[0.1, 0.2])
+    np.testing.assert_array_equal(foot.xdot_d, [0.1, 0.2])
+    hold.set_velocity(0.3)
+    stack.update(scara.q0, np.zeros(4))
+    assert stack.rhs[2] == 0.3  # the stack's writer reads the constraint's c in place
+    np.testing.assert_array_equal(stack.state.q, scara.q0)

@@ -38,6 +38,7 @@ from .inverses import DEFAULT_K, PseudoInverse, SRInverse, pseudoinverse, sr_inv
 from .limits import JointLimits
 from .models import Robot, builtin_robots, load_robot, load_urdf
 from .stack import TaskStack
+from .state import Kinematics, RobotState
 from .tasks import ComTask, Constraint, FrameTask, Task
 
 __version__ = "0.1.0"
@@ -63,11 +64,13 @@ __all__ = [
     "JacompError",
     "JointLimitExceeded",
     "JointLimits",
+    "Kinematics",
     "NonFiniteValue",
     "PseudoInverse",
     "ResultsFormatError",
     "Robot",
     "RobotModelError",
+    "RobotState",
     "SRInverse",
     "ShapeMismatch",
     "SingularJacobian",

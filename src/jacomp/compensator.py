@@ -17,6 +17,7 @@ from .limiter import LyapunovLimiter
 from .limits import JointLimits
 from .models.robot import Robot
 from .stack import TaskStack
+from .state import RobotState
 from .tasks import Constraint, Task
 
 __all__ = ["DEFAULT_T", "Compensator", "Correction"]
@@ -106,6 +107,11 @@ class Compensator:
         return self.stack.labels
 
     @property
+    def state(self) -> RobotState:
+        """The measured state (q_a, q̇_a) of the last step and the kinematics at it."""
+        return self.stack.state
+
+    @property
     def tasks(self) -> tuple[Task, ...]:
         """The tasks x_c of the stack, in the order of their rows."""
         return self.stack.tasks
@@ -186,9 +192,9 @@ class Compensator:
                 solution, qdot_c = self._solve(jacobian, frozen=blocked)
         scale = 1.0
         if self.limiter is not None:  # Sec. IV-B: alter the posture slowly enough for eq. (14)
-            q_e = self._q_t + self._dq - self._q_a[self.robot.idx_q]
-            qdot_a = self._v_a[self.robot.idx_v]
-            scale = self.limiter.scale(qdot_c, q_e=q_e, qdot_a=qdot_a, qdot_ref=self._v_t)
+            state = stack.state
+            q_e = self._q_t + self._dq - state.q_joints
+            scale = self.limiter.scale(qdot_c, q_e=q_e, qdot_a=state.v_joints, qdot_ref=self._v_t)
             qdot_c = qdot_c * scale
         if not _all_finite(qdot_c):
             self._raise_non_finite()

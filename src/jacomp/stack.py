@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
+from functools import reduce
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -18,18 +20,51 @@ from numpy.typing import NDArray
 from ._validation import as_vector
 from .errors import InvalidTaskSet, RobotModelError
 from .models.robot import FLOATING_BASE_NV, Robot
+from .state import Kinematics, RobotState
 from .tasks import Constraint, Task
 from .tasks.task import Writer
 
-__all__ = ["TaskStack"]
+__all__ = ["Stack", "TaskStack"]
+
+
+class Stack(Protocol):
+    """The hot step's contract, all the compensator's step reads from its stack: `update` at the
+    measured state, then J (m, n), rhs (m,) and x_err (m_t,) (a C++ core implements the same)."""
+
+    @property
+    def J(self) -> NDArray[np.float64]:
+        """The stacked joint-space Jacobian [J_t; J_c] (m, n) at the last update."""
+        ...
+
+    @property
+    def rhs(self) -> NDArray[np.float64]:
+        """The right-hand side [ẋ_c; c] (m,) at the last update."""
+        ...
+
+    @property
+    def x_err(self) -> NDArray[np.float64]:
+        """The task errors Δx_c (m_t,) at the last update."""
+        ...
+
+    def update(self, q_a: NDArray[np.float64], v_a: NDArray[np.float64]) -> None:
+        """Run the kinematics at the measured state (q_a (nq,), q̇_a (nv,)) and fill J, rhs, x_err."""
+        ...
+
+
+def _read_only(array: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A read-only view of ``array``, which its owner keeps updating in place."""
+    view = array.view()
+    view.flags.writeable = False
+    return view
 
 
 class TaskStack:
     """Assembles tasks and constraints of one robot into J (m, n) and rhs (m,), m = m_t + m_c.
 
-    `update` runs the kinematics at the measured state (q_a, v_a) and fills, in place:
-    ``J`` (m, n) joint-space Jacobian, ``rhs`` [ẋ_c; c], ``x_err`` Δx_c (m_t,) and
-    ``J_full`` (m, nv) in Pinocchio's velocity space.
+    `update` runs the kinematics the tasks declared at the measured state (q_a, v_a), held by
+    ``state`` (`jacomp.state.RobotState`), and the tasks' writers fill, in place: ``J`` (m, n)
+    joint-space Jacobian, ``rhs`` [ẋ_c; c], ``x_err`` Δx_c (m_t,) and ``J_full`` (m, nv) in
+    Pinocchio's velocity space. These are read-only views of the stack's buffers.
     """
 
     def __init__(
@@ -51,7 +86,6 @@ class TaskStack:
         self.robot = robot
         self.tasks = tasks
         self.constraints = constraints
-        self.data = robot.model.createData()
         self.m_t = sum(t.dim for t in tasks)
         self.m_c = sum(c.dim for c in constraints)
         self.m = self.m_t + self.m_c
@@ -60,50 +94,97 @@ class TaskStack:
                 f"{self.m} task and constraint rows exceed the {robot.n_joints} joints of "
                 f"{robot.name}; the method needs m <= n (Sec. II)"
             )
+        items: tuple[Task | Constraint, ...] = (*tasks, *constraints)
+        needs = reduce(Kinematics.union, (item.kinematics for item in items))
+        self.state = RobotState(robot, needs)
+        """The measured state and the kinematics at it, read by the tasks' writers."""
         self.labels = tuple(label for t in tasks for label in t.labels)
         self.constraint_labels = tuple(label for c in constraints for label in c.labels)
         bounds = np.cumsum([0, *(t.dim for t in tasks), *(c.dim for c in constraints)])
         self._slices = [slice(a, b) for a, b in itertools.pairwise(bounds)]
-        self.gain_p = np.concatenate([t.gain_p for t in tasks])
-        self.gain_d = np.concatenate([t.gain_d for t in tasks])
+        self.gain_p = _read_only(np.concatenate([t.gain_p for t in tasks]))
+        """Γ_P of the task rows (m_t,), 1/s."""
+        self.gain_d = _read_only(np.concatenate([t.gain_d for t in tasks]))
+        """Γ_D of the task rows (m_t,), dimensionless."""
         self._damped = bool(self.gain_d.any())
-        items = (*tasks, *(c.task for c in constraints))
-        self._needs_com = any(t.needs_com for t in items)
-        frame_ids = [t.frame_ids for t in items]
-        self._all_frames = None in frame_ids
-        self._frame_ids = tuple(sorted({i for ids in frame_ids if ids is not None for i in ids}))
-        self.J_full = np.zeros((self.m, robot.nv))
-        self.J = np.zeros((self.m, robot.n_joints)) if robot.floating_base else self.J_full
-        self.rhs = np.zeros(self.m)
+        self._J_full = np.zeros((self.m, robot.nv))
+        self._J = np.zeros((self.m, robot.n_joints)) if robot.floating_base else self._J_full
+        self._rhs = np.zeros(self.m)
         # [Δx_c; ẋ_d; ẋ_a] in one buffer, so that rhs_t = [Γ_P Γ_D -Γ_D] [Δx_c; ẋ_d; ẋ_a] is one product
         self._task_state = np.zeros(3 * self.m_t)
-        self.x_err, self.xdot_d, self._xdot_a = self._task_state.reshape(3, self.m_t)
+        self._x_err, self._xdot_d, self._xdot_a = self._task_state.reshape(3, self.m_t)
         self._gains = np.hstack([np.diag(self.gain_p), np.diag(self.gain_d), -np.diag(self.gain_d)])
-        self._J_t = self.J_full[: self.m_t]  # views, cheaper than slicing at each update
-        self._rhs_t = self.rhs[: self.m_t]
+        self._J_t = self._J_full[: self.m_t]  # views, cheaper than slicing at each update
+        self._rhs_t = self._rhs[: self.m_t]
+        self._views = {
+            name: _read_only(array)
+            for name, array in (
+                ("J", self._J),
+                ("J_full", self._J_full),
+                ("rhs", self._rhs),
+                ("x_err", self._x_err),
+                ("xdot_d", self._xdot_d),
+            )
+        }
         self._writers = self._bind_writers()
         if robot.floating_base:  # v = P q̇ (nv, n), P = [-S_b^-1 S_j; I]; its top rows vary
             n, nb = robot.n_joints, FLOATING_BASE_NV
             self._velocity_map = np.vstack([np.zeros((nb, n)), np.eye(n)])
             self._base_velocity_map = self._velocity_map[:nb]
             # views into data, updated in place by the kinematics
-            self._base_placement = self.data.oMi[1]
-            self._joint_jacobians = self.data.J[:, nb:]  # (6, n) WORLD
+            self._base_placement = self.state.data.oMi[1]
+            self._joint_jacobians = self.state.data.J[:, nb:]  # (6, n) WORLD
         self.targets_ready = False
-        self.support: str | None = None
+        self._support: str | None = None
         self.set_support(support)
 
+    @property
+    def J(self) -> NDArray[np.float64]:
+        """The stacked joint-space Jacobian [J_t; J_c] (m, n) at the last update (read-only)."""
+        return self._views["J"]
+
+    @property
+    def J_full(self) -> NDArray[np.float64]:
+        """The stacked Jacobian (m, nv) in Pinocchio's velocity space, before the base is
+        eliminated (read-only)."""
+        return self._views["J_full"]
+
+    @property
+    def rhs(self) -> NDArray[np.float64]:
+        """[Γ_P Δx_c + Γ_D (ẋ_d - ẋ_a); c] (m,) at the last update (read-only)."""
+        return self._views["rhs"]
+
+    @property
+    def x_err(self) -> NDArray[np.float64]:
+        """Task errors Δx_c = x_d - x_a (m_t,) at the last update, in the order of ``labels``."""
+        return self._views["x_err"]
+
+    @property
+    def xdot_d(self) -> NDArray[np.float64]:
+        """Target task velocities ẋ_d (m_t,) at the last update (zero without Γ_D)."""
+        return self._views["xdot_d"]
+
+    @property
+    def data(self) -> pin.Data:
+        """The Pinocchio data of ``state``, on which the kinematics ran at the last update."""
+        return self.state.data
+
+    @property
+    def support(self) -> str | None:
+        """The support frame held by the ground (floating base), or None."""
+        return self._support
+
     def _bind_writers(self) -> list[Writer]:
-        """The per-update copies into J_full, x_err, ẋ_d and c, bound once to data and row views."""
-        data, slices, writers = self.data, self._slices, []
+        """The tasks' and constraints' writers, bound once to the state's data and to their rows."""
+        data, slices = self.state.data, self._slices
+        writers: list[Writer] = []
         for task, rows in zip(self.tasks, slices):
-            writers.append(task.jacobian_writer(data, self.J_full[rows]))
-            writers.append(task.error_writer(data, self.x_err[rows]))
-            if self._damped:
-                writers.append(_copier(task, "xdot_d", self.xdot_d[rows]))
+            velocity = self._xdot_d[rows] if self._damped else None
+            writers += task.writers(
+                data, jacobian=self._J_full[rows], error=self._x_err[rows], velocity=velocity
+            )
         for constraint, rows in zip(self.constraints, slices[len(self.tasks) :]):
-            writers.append(constraint.task.jacobian_writer(data, self.J_full[rows]))
-            writers.append(_copier(constraint, "c", self.rhs[rows]))
+            writers += constraint.writers(data, jacobian=self._J_full[rows], rhs=self._rhs[rows])
         return writers
 
     def set_support(self, frame: str | None) -> None:
@@ -125,27 +206,17 @@ class TaskStack:
             if joint_id > 1:  # not the universe nor the free-flyer
                 start = model.joints[joint_id].idx_v - FLOATING_BASE_NV
                 columns[start : start + model.joints[joint_id].nv] = -1.0
-        self._support_columns, self.support = columns, frame
+        self._support_columns, self._support = columns, frame
 
     def kinematics(self, q: NDArray[np.float64]) -> pin.Data:
-        """Run what the tasks need at configuration q (nq,): joint Jacobians, frames, CoM."""
-        model, data = self.robot.model, self.data
-        if self._needs_com:  # also computes the joint Jacobians (Pinocchio's documentation)
-            pin.jacobianCenterOfMass(model, data, q, False)
-        else:
-            pin.computeJointJacobians(model, data, q)
-        if self._all_frames:
-            pin.updateFramePlacements(model, data)
-        else:  # the few frames used: much cheaper than all of a humanoid's (121 for Talos)
-            for frame_id in self._frame_ids:
-                pin.updateFramePlacement(model, data, frame_id)
-        return data
+        """Run what the tasks declared at configuration q (nq,): joint Jacobians, frames, CoM."""
+        return self.state.update(q)
 
     def capture_targets(self) -> None:
         """Tasks without a user target hold their current value (call after `kinematics`)."""
         for task in self.tasks:
             if not task.has_target:
-                task.capture_target(self.data)
+                task.capture_target(self.state.data)
         self.targets_ready = True
 
     def release_targets(self) -> None:
@@ -156,16 +227,16 @@ class TaskStack:
 
     def update(self, q_a: NDArray[np.float64], v_a: NDArray[np.float64]) -> None:
         """Fill J, rhs = [Γ_P Δx_c + Γ_D (ẋ_d - ẋ_a); c] and x_err at the measured state."""
-        self.kinematics(q_a)
+        self.state.update(q_a, v_a)
         if not self.targets_ready:
             self.capture_targets()
         for write in self._writers:
             write()
         if self._damped:  # Γ_P Δx_c + Γ_D (ẋ_d - ẋ_a), with ẋ_a = J(q_a) q̇_a
-            self._J_t.dot(v_a, self._xdot_a)  # ndarray.dot: cheaper than np.dot
+            self._J_t.dot(self.state.v, self._xdot_a)  # ndarray.dot: cheaper than np.dot
             self._gains.dot(self._task_state, self._rhs_t)
         else:
-            np.multiply(self.gain_p, self.x_err, out=self._rhs_t)
+            np.multiply(self.gain_p, self._x_err, out=self._rhs_t)
         if self.robot.floating_base:
             self._eliminate_base()
 
@@ -180,7 +251,7 @@ class TaskStack:
         base_map = self._base_velocity_map  # (6, n)
         self._base_placement.inverse().action.dot(self._joint_jacobians, base_map)
         np.multiply(base_map, self._support_columns, out=base_map)  # -S_b^-1 S_j
-        self.J_full.dot(self._velocity_map, self.J)
+        self._J_full.dot(self._velocity_map, self._J)
 
     def jacobian(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
         """The joint-space stacked Jacobian J (m, n) at configuration q (a copy)."""
@@ -188,16 +259,7 @@ class TaskStack:
         data = self.kinematics(q)
         items: tuple[Task | Constraint, ...] = (*self.tasks, *self.constraints)
         for item, rows in zip(items, self._slices):
-            self.J_full[rows] = item.jacobian(data)
+            self._J_full[rows] = item.jacobian(data)
         if self.robot.floating_base:
             self._eliminate_base()
-        return self.J.copy()
-
-
-def _copier(owner: object, name: str, out: NDArray[np.float64]) -> Writer:
-    """A writer of ``owner.name`` into ``out``, read at each call (set_target replaces it)."""
-
-    def write() -> None:
-        out[...] = getattr(owner, name)
-
-    return write
+        return self._J.copy()

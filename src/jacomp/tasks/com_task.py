@@ -8,6 +8,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import parse_axes
 from ..models.robot import Robot
+from ..state import Kinematics
 from .task import DEFAULT_GAIN_D, DEFAULT_GAIN_P, Task, Writer
 
 __all__ = ["ComTask"]
@@ -15,8 +16,6 @@ __all__ = ["ComTask"]
 
 class ComTask(Task):
     """Position of the centre of mass in ``axes``, world frame, metres (the paper's CoM task)."""
-
-    needs_com = True
 
     def __init__(
         self,
@@ -29,6 +28,11 @@ class ComTask(Task):
         rows = parse_axes(axes, "com: axes")
         labels = tuple(f"com_{'xyz'[i]}" for i in rows)
         super().__init__(robot, rows=rows, name="com", labels=labels, gain_p=gain_p, gain_d=gain_d)
+
+    @property
+    def kinematics(self) -> Kinematics:
+        """The CoM and its Jacobian, no frame."""
+        return Kinematics(frames=(), com=True)
 
     def value(self, data: pin.Data) -> NDArray[np.float64]:
         return data.com[0]
@@ -45,7 +49,7 @@ class ComTask(Task):
         return write
 
     def error_writer(self, data: pin.Data, out: NDArray[np.float64]) -> Writer:
-        com, rows, x_d = data.com[0], self._row_index, self.x_d_rows  # views, updated in place
+        com, rows, x_d = data.com[0], self._row_index, self._x_d_rows  # views, updated in place
 
         def write() -> None:
             np.subtract(x_d, com[rows], out=out)

@@ -7,7 +7,8 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import as_vector
-from .task import Task
+from ..state import Kinematics
+from .task import Task, Writer, copier
 
 __all__ = ["Constraint"]
 
@@ -21,7 +22,19 @@ class Constraint:
 
     def __init__(self, task: Task, *, c: ArrayLike = 0.0) -> None:
         self.task = task
-        self.c = self._as_velocity(c)
+        self._c = self._as_velocity(c)  # written in place: the stack's writer is bound to it
+
+    @property
+    def c(self) -> NDArray[np.float64]:
+        """The prescribed velocity c (m,), m/s and rad/s in the world frame (read-only)."""
+        view = self._c.view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def kinematics(self) -> Kinematics:
+        """What the constrained task reads from the state's data."""
+        return self.task.kinematics
 
     @property
     def dim(self) -> int:
@@ -41,7 +54,14 @@ class Constraint:
 
     def set_velocity(self, c: ArrayLike) -> None:
         """Prescribe the velocity c (m,) of the constrained coordinate."""
-        self.c = self._as_velocity(c)
+        self._c[...] = self._as_velocity(c)
+
+    def writers(
+        self, data: pin.Data, *, jacobian: NDArray[np.float64], rhs: NDArray[np.float64]
+    ) -> tuple[Writer, ...]:
+        """Bind the constraint's rows of the stack once: the writers fill J_c (m, nv) into
+        ``jacobian`` and c (m,) into ``rhs`` at each sample."""
+        return (self.task.jacobian_writer(data, jacobian), copier(self._c, rhs))
 
     def jacobian(self, data: pin.Data) -> NDArray[np.float64]:
         """J_c (m, nv)."""

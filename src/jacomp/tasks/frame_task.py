@@ -9,6 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import parse_axes
 from ..errors import InvalidAxes
 from ..models.robot import Robot
+from ..state import Kinematics
 from .task import DEFAULT_GAIN_D, DEFAULT_GAIN_P, Task, Writer, row_index
 
 __all__ = ["FrameTask"]
@@ -25,7 +26,6 @@ class FrameTask(Task):
     """
 
     full_dim = 6
-    needs_frames = True
 
     def __init__(
         self,
@@ -54,8 +54,9 @@ class FrameTask(Task):
         super().__init__(robot, rows=rows, name=frame, labels=labels, gain_p=gain_p, gain_d=gain_d)
 
     @property
-    def frame_ids(self) -> tuple[int, ...]:
-        return (self.frame_id,)
+    def kinematics(self) -> Kinematics:
+        """The placement of the task's frame only."""
+        return Kinematics(frames=(self.frame_id,))
 
     @property
     def has_orientation(self) -> bool:
@@ -107,7 +108,7 @@ class FrameTask(Task):
         if self._has_orientation:
             return super().error_writer(data, out)
         translation, axes = data.oMf[self.frame_id].translation, self._linear  # view, updated in place
-        x_d = self.x_d_rows  # updated in place by set_target and capture_target
+        x_d = self._x_d_rows  # updated in place by set_target and capture_target
 
         def write() -> None:  # position rows only: x_d_rows are the selected position axes
             np.subtract(x_d, translation[axes], out=out)
