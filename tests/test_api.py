@@ -25,6 +25,7 @@ MODULES = [
     "jacomp.sim.loop",
     "jacomp.sim.playback",
     "jacomp.sim.render",
+    "jacomp.trajectory.model",
     "jacomp.trajectory.files",
     "jacomp.trajectory.footsteps",
     "jacomp.trajectory.preview",
