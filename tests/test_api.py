@@ -16,6 +16,7 @@ MODULES = [
     "jacomp.models",
     "jacomp.sim",
     "jacomp.experiments.scara",
+    "jacomp.experiments.demo",
     "jacomp.damping",
     "jacomp.limiter",
     "jacomp.support",

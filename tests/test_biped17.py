@@ -277,9 +277,9 @@ def test_stands_for_three_seconds_under_joint_pd(biped, contacts):
         plant, JointPD(biped, K_P=K_P, K_D=K_D), None, q_t=biped.joints(biped.q0), duration=3.0, frames=frames
     )
     assert len(log) == 750
-    assert np.abs(log["pelvis_z"] - biped.q0[2]).max() < 0.02
+    assert np.abs(log.frames["pelvis"][:, 2] - biped.q0[2]).max() < 0.02
     for sole in frames[1:]:
-        xy = log.matrix([f"{sole}_x", f"{sole}_y"])
+        xy = log.frames[sole][:, :2]
         assert np.linalg.norm(xy - xy[0], axis=1).max() < 1e-3
     q, v = plant.state()
     rotation = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()

@@ -120,7 +120,7 @@ def test_playback_of_a_fixed_base_robot_reports_no_fall(scara):
     q = scara.q0 + 0.05 * np.sin(4 * t)[:, None]
     result = play(scara, Trajectory(t=t, joint_names=scara.joint_names, q=q), JointPD(scara))
     assert not result.fell and result.base_final is None and np.isnan(result.worst_zmp_margin)
-    np.testing.assert_allclose(result.log.matrix(scara.joint_names)[-1], q[-1], atol=0.01)
+    np.testing.assert_allclose(result.log.q_a[-1], q[-1], atol=0.01)
 
 
 @pytest.mark.slow

@@ -42,7 +42,7 @@ def _foot_out(robot, gamma_p, limiter=None, duration=4.0):
     log = simulate(
         MujocoPlant(robot), JointPD(robot, K_P=K_P, K_D=K_D), compensator, q_t=robot.q0, duration=duration
     )
-    return log, np.hypot(log["err_foot_x"], log["err_foot_y"])
+    return log, np.linalg.norm(log.x_err, axis=1)  # the foot task's (x, y) rows
 
 
 @pytest.mark.slow
@@ -66,7 +66,7 @@ def test_the_limiter_settles_a_too_high_gamma_p(scara):
     """Γ_P = 20 1/s is beyond the oscillation onset (18.7 1/s): the loop oscillates and grows."""
     _, free = _foot_out(scara, 20.0)
     log, limited = _foot_out(scara, 20.0, limiter=LyapunovLimiter(K_P, K_D))
-    t = log["t"]
+    t = log.t
     assert free[t > 3.0].max() > 5e-3  # without the limiter: not settled, oscillating
     assert limited[t > 3.0].max() < 1e-3  # with it: within 1 mm after 3 s
     # the strict V̇ <= 0 reading bounds a far too high Γ_P that diverges without it
@@ -100,4 +100,6 @@ def test_lyapunov_needs_a_fixed_base(talos):
     from jacomp.sim.loop import SimulationLog
 
     with pytest.raises(jc.RobotModelError, match="fixed-base"):
-        lyapunov_series(talos, SimulationLog({"t": np.zeros(1)}), K_P=1.0, K_D=1.0)
+        zeros = np.zeros((1, talos.n_joints))
+        log = SimulationLog(talos.joint_names, np.zeros(1), zeros, zeros, zeros, zeros, zeros, talos.q0[None])
+        lyapunov_series(talos, log, K_P=1.0, K_D=1.0)

@@ -77,7 +77,7 @@ def test_gravity_compensation_holds_the_vertical_chain():
     for compensation in ("none", "gravity"):
         plant = MujocoPlant(robot)
         log = simulate(plant, JointPD(robot, compensation=compensation), None, q_t=robot.q0, duration=1.0)
-        q_final = log.matrix(robot.joint_names)[-1]
+        q_final = log.q_a[-1]
         sag[compensation] = np.abs(q_final - robot.q0).max()
     assert sag["gravity"] < 1e-4 < 1e-2 < sag["none"]
 

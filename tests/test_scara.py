@@ -28,7 +28,7 @@ def test_experiment_settles_within_1mm_in_2s(results, name):
     assert result.settling_time <= 2.0
     assert result.task_error[-1] < 1e-3
     moved = "foot" if name == "foot-out" else "hip"
-    final = result.log.matrix([f"{moved}_x", f"{moved}_y"])[-1]
+    final = getattr(result.log, moved)[-1]
     np.testing.assert_allclose(final, result.target, atol=1e-3)
 
 
@@ -54,11 +54,11 @@ def test_hold_foot_keeps_the_foot(results):
 @pytest.mark.slow
 def test_log_columns_and_rows(results):
     log = results["foot-out"].log
-    names = list(log.columns)
+    names = list(log.columns())
     assert names[:9] == ["t", "q1", "q2", "q3", "q4", "hip_x", "hip_y", "foot_x", "foot_y"]
     assert names[9:11] == ["err_foot_x", "err_foot_y"]
     assert len(log) == round(ScaraSettings().duration / ScaraSettings().T)
-    np.testing.assert_allclose(np.diff(log["t"]), ScaraSettings().T, atol=1e-9)
+    np.testing.assert_allclose(np.diff(log.t), ScaraSettings().T, atol=1e-9)
 
 
 @pytest.mark.slow

@@ -85,9 +85,9 @@ def test_landing_attitude_on_a_nominal_walk(walks):
 def test_estimated_base_and_zmp_follow_the_ground_truth(biped_run):
     _, _, _, result = biped_run
     log = result.log
-    base = np.column_stack([log[f"base_est_{a}"] - log[f"base_{a}"] for a in "xyz"])
+    base = log.walk.base_est - log.base
     assert np.abs(base).max() < 0.005  # m over the whole walk: leg odometry and the IMU
-    error = np.hypot(log["zmp_meas_x"] - log["zmp_x"], log["zmp_meas_y"] - log["zmp_y"])
+    error = np.linalg.norm(log.walk.zmp_meas - log.contact.zmp, axis=1)
     measured = np.isfinite(error)
     assert measured.mean() > 0.95
     assert np.median(error[measured]) < 0.002  # m: the F/T sensors against the contact forces
@@ -116,12 +116,12 @@ def test_estimator_state_against_the_plant_at_rest_and_on_a_slope(walks):
 
 @pytest.mark.slow
 def test_q_d_is_continuous_across_support_switches(biped_run):
-    robot, trajectory, _, result = biped_run
+    _, trajectory, _, result = biped_run
     log = result.log
-    support = log["support"]
+    support = log.walk.support
     switches = np.flatnonzero(np.diff(support) != 0) + 1
     assert len(switches) == WALKS["biped17"].steps - 1
-    q_d = log.matrix([f"{j}_d" for j in robot.joint_names])
+    q_d = log.q_d
     q_t = trajectory.q[: len(q_d)]
     jump = np.abs(np.diff(q_d - q_t, axis=0)).max(axis=1)  # change of Δq per sample, rad
     assert jump[switches - 1].max() < 1e-3
@@ -137,14 +137,14 @@ def test_the_other_sole_follows_its_planned_motion(biped_run):
     q_plan = trajectory.configurations(robot)
     worst = 0.0
     for k in range(0, len(log), 10):
-        stance = int(log["support"][k])
+        stance = int(log.walk.support[k])
 
         def relative(q, stance=stance):
             pin.framesForwardKinematics(model, data, q)
             return data.oMf[ids[stance]].actInv(data.oMf[ids[1 - stance]]).translation
 
         q_d = q_plan[k].copy()
-        q_d[robot.idx_q] = [log[f"{j}_d"][k] for j in robot.joint_names]
+        q_d[robot.idx_q] = log.q_d[k]
         worst = max(worst, float(np.linalg.norm(relative(q_d) - relative(q_plan[k]))))
     assert worst < 1e-3  # m: the correction moves the CoM, not the swing foot
 
@@ -162,10 +162,10 @@ def test_the_com_law_moves_the_com_forward_uphill(walks):
         )
     log = runs["com"].log
     # the CoM relative to the stance sole, gravity-aligned: the plan's, within 5 mm on average
-    walking = log["t"] > 2.5
-    error = (log["com_est_x"] - log["com_plan_x"])[walking]
+    walking = log.t > 2.5
+    error = (log.walk.com_est[:, 0] - log.walk.com_plan[:, 0])[walking]
     assert abs(error.mean()) < 0.005
-    assert log["offset_x"][walking].mean() > 0.015  # m: forward, about h sin 3° = 23 mm
+    assert log.walk.offset[walking, 0].mean() > 0.015  # m: forward, about h sin 3° = 23 mm
     assert runs["com"].com_error_max < runs["open"].com_error_max
 
 
@@ -358,8 +358,8 @@ def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
 def test_swing_leg_outward_clears_the_stance_foot(tmp_path):
     """Sec. III's 'move swing leg outwards', on a walking robot whose soles are wider than modelled."""
     result = run_application("swing-out", tmp_path)
-    assert result.open_loop.log["feet_touch"].sum() > 50  # samples with one foot on the other
-    assert result.compensated.log["feet_touch"].sum() == 0
+    assert result.open_loop.log.contact.feet_touch.sum() > 50  # samples with one foot on the other
+    assert result.compensated.log.contact.feet_touch.sum() == 0
     assert not result.compensated.fell
     assert {p.name for p in result.files} == {
         "swing-out-open-loop.csv",
@@ -411,5 +411,5 @@ def test_no_step_adjustment_without_a_disturbance(walks):
     walker = WalkingCompensator(robot, trajectory, stepping=StepAdjustment())
     result = play(robot, trajectory, JointPD(robot), walker=walker)
     assert not result.fell
-    offset = np.hypot(result.log["swing_offset_x"], result.log["swing_offset_y"])
+    offset = np.linalg.norm(result.log.walk.swing_offset, axis=1)
     assert offset.max() < 2e-3  # m: the dead band holds it at (nearly) zero on a nominal walk

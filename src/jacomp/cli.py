@@ -9,11 +9,11 @@ import sys
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn, cast
+from typing import TYPE_CHECKING, NoReturn, cast, get_args
 
 from . import __version__
 from .atomic import staged_folder
-from .errors import InvalidParameter, InvalidTaskSet, JacompError, ShapeMismatch
+from .errors import InvalidParameter, InvalidTaskSet, JacompError
 
 if TYPE_CHECKING:  # the commands import what they use when they run: a quick --help
     from .experiments.scara import Experiment, ScaraSettings
@@ -131,43 +131,21 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _demo_walk(out: Path) -> int:
-    import numpy as np
+    from .experiments.demo import demo_walk
 
-    from .models import load_robot
-    from .sim import JointPD
-    from .sim.playback import play
-    from .trajectory.check import check_trajectory
-    from .trajectory.figures import plot_footprints, plot_joints
-    from .trajectory.files import write_trajectory
-    from .trajectory.footsteps import GaitParameters
-    from .trajectory.gait import generate_gait
-
-    robot = load_robot("biped17")
-    gait = generate_gait(robot, GaitParameters(steps=10, length=0.06), on_progress=Progress("gait"))
-    report = check_trajectory(robot, gait.trajectory)
-    zmp = np.column_stack([report.series["zmp_x"], report.series["zmp_y"]])
-    result = play(robot, gait.trajectory, JointPD(robot), on_sample=Progress("playback"))
-    with staged_folder(out, run="jacomp demo: biped17 walk") as stage:  # the walk's files together
-        written = [
-            write_trajectory(gait.trajectory, stage / "biped17-walk.csv"),
-            plot_footprints(robot, gait.trajectory, stage / "biped17-walk_footprints.png", zmp=zmp),
-            plot_joints(
-                gait.trajectory, stage / "biped17-walk_joints.png", title="biped17: 10 steps of 6 cm"
-            ),
-            result.log.write_csv(stage / "biped17-walk-playback.csv"),
-        ]
-        gif = _write_gif(robot, result.log, stage / "biped17-walk.gif", period=gait.trajectory.period)
-        if gif is not None:
-            written.append(gif)
+    walk = demo_walk(out, progress=Progress)
+    if walk.no_animation is not None:
+        print(f"jacomp: no animation: {walk.no_animation}", file=sys.stderr)
+    report, result = walk.check, walk.playback
     base_x = math.nan if result.base_final is None else result.base_final[0]  # biped17: a floating base
     print(
         f"{'biped17 walk':<20} check {'passed' if report.passed else 'FAILED'}: multibody ZMP margin "
         f"{report.zmp_margin * 1e3:.1f} mm; playback {'FELL' if result.fell else 'stayed up'}, base at "
         f"x = {base_x:.3f} m;\n{'':<20} {_zmp_summary(result)}"
     )
-    for path in written:
-        print(f"{'':<20} {out / path.name}")
-    return 0 if report.passed and not result.fell else 1
+    for path in walk.files:
+        print(f"{'':<20} {path}")
+    return 0 if walk.passed else 1
 
 
 def _cmd_robots(args: argparse.Namespace) -> int:
@@ -282,17 +260,11 @@ def _cmd_play(args: argparse.Namespace) -> int:
 
 
 def _write_gif(robot: Robot, log: SimulationLog, path: Path, *, period: float) -> Path | None:
-    """The animation of a run's measured configurations, or None (said on stderr) where offscreen
-    rendering cannot run."""
-    from .sim import MujocoPlant
-    from .sim.render import RenderingUnavailable, render_gif
+    """The animation of a run, or None (said on stderr) where offscreen rendering cannot run."""
+    from .sim.render import RenderingUnavailable, render_run
 
-    if log.configurations is None:
-        raise ShapeMismatch("the log holds no configurations to render")
     try:
-        return render_gif(
-            MujocoPlant(robot), log.configurations, path, period=period, on_frame=Progress("rendering")
-        )
+        return render_run(robot, log, path, period=period, on_frame=Progress("rendering"))
     except RenderingUnavailable as exc:
         print(f"jacomp: no animation: {exc}", file=sys.stderr)
         return None
@@ -400,7 +372,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     import time
 
     from .analysis.report import write_report
-    from .analysis.trajectory_analysis import analyze_trajectory
+    from .analysis.trajectory_analysis import DEFAULT_TASK_SETS, analyze_trajectory
     from .models import load_robot
     from .trajectory.files import read_trajectory
 
@@ -408,7 +380,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     trajectory = read_trajectory(args.trajectory, robot=robot, limits="warn")
     if args.period is not None:
         trajectory = trajectory.resample(args.period)
-    task_sets = args.tasks or (["com:xy,swing_sole:xyz", "com:xy"] if robot.floating_base else [])
+    task_sets = args.tasks or (DEFAULT_TASK_SETS if robot.floating_base else ())
     if not task_sets:
         raise InvalidTaskSet(
             f"{robot.name} has a fixed base: name the tasks, "
@@ -560,7 +532,7 @@ def _cmd_trials(args: argparse.Namespace) -> int:
 
 
 def _add_scara_options(parser: argparse.ArgumentParser) -> None:
-    from .experiments.scara import ScaraSettings
+    from .experiments.scara import Plane, ScaraSettings
 
     d = ScaraSettings()
     parser.add_argument(
@@ -568,8 +540,8 @@ def _add_scara_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--plane",
-        choices=["horizontal", "vertical"],
-        default="horizontal",
+        choices=get_args(Plane),
+        default=d.plane,
         help="plane of motion; vertical puts gravity in the plane (default: %(default)s)",
     )
     parser.add_argument(
@@ -602,8 +574,8 @@ def _add_scara_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--mass-scale",
         type=_number(1e-3, 100.0),
-        default=1.0,
-        help="mass factor of the simulated links only, a model error (default: 1)",
+        default=d.mass_scale,
+        help="mass factor of the simulated links only, a model error (default: %(default)g)",
     )
     parser.add_argument(
         "--limiter",
@@ -623,25 +595,35 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from .experiments.scara import EXPERIMENTS
+_Commands = argparse._SubParsersAction
+"""What `build_parser` adds the subcommands to."""
 
-    parser = _Parser(prog="jacomp", description="Jacobi Compensation of precalculated humanoid trajectories.")
-    parser.add_argument("--version", action="version", version=f"jacomp {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
+def _parser_demo(sub: _Commands) -> None:
+    """The ``jacomp demo`` subcommand."""
     demo = sub.add_parser("demo", help="run the three Scara experiments (Sec. III) into one folder")
     _add_scara_options(demo)
     demo.set_defaults(func=_cmd_demo)
+
+
+def _parser_scara(sub: _Commands) -> None:
+    """The ``jacomp scara`` subcommand."""
+    from .experiments.scara import EXPERIMENTS
 
     scara = sub.add_parser("scara", help="one Scara experiment of Sec. III: a CSV log and a PNG figure")
     scara.add_argument("experiment", choices=EXPERIMENTS)
     _add_scara_options(scara)
     scara.set_defaults(func=_cmd_scara)
 
+
+def _parser_robots(sub: _Commands) -> None:
+    """The ``jacomp robots`` subcommand."""
     robots = sub.add_parser("robots", help="list the built-in robot descriptions")
     robots.set_defaults(func=_cmd_robots)
 
+
+def _parser_gait(sub: _Commands) -> None:
+    """The ``jacomp gait`` subcommand."""
     from .trajectory.dynamics_filter import DEFAULT_ITERATIONS
     from .trajectory.footsteps import GaitParameters
 
@@ -704,6 +686,11 @@ def build_parser() -> argparse.ArgumentParser:
     gait.add_argument("--no-plots", action="store_true", help="do not write the PNG figures")
     gait.set_defaults(func=_cmd_gait)
 
+
+def _parser_check(sub: _Commands) -> None:
+    """The ``jacomp check`` subcommand."""
+    from .trajectory.check import DEFAULT_TOLERANCE
+
     check = sub.add_parser(
         "check", help="validate a walk: plan reproduction, contacts, multibody ZMP, limits"
     )
@@ -712,10 +699,15 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument(
         "--tolerance",
         type=_number(0.0, 1000.0, open_low=True),
-        default=1.0,
-        help="kinematic tolerance in mm (default: 1)",
+        default=DEFAULT_TOLERANCE * 1e3,
+        help="kinematic tolerance in mm (default: %(default)g)",
     )
     check.set_defaults(func=_cmd_check)
+
+
+def _parser_play(sub: _Commands) -> None:
+    """The ``jacomp play`` subcommand."""
+    from .sim import ModelErrors
 
     play = sub.add_parser("play", help="replay a trajectory in MuJoCo under joint PD control")
     play.add_argument("robot")
@@ -735,8 +727,8 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument(
         "--mass-scale",
         type=_number(1e-3, 100.0),
-        default=1.0,
-        help="plant-only mass factor (default: 1)",
+        default=ModelErrors().mass_scale,
+        help="plant-only mass factor (default: %(default)g)",
     )
     play.add_argument(
         "--payload",
@@ -779,6 +771,9 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("--gif", type=Path, help="render an animation (offscreen, OSMesa without a GPU)")
     play.set_defaults(func=_cmd_play)
 
+
+def _parser_application(sub: _Commands) -> None:
+    """The ``jacomp application`` subcommand."""
     from .walking.applications import APPLICATIONS
 
     application = sub.add_parser(
@@ -789,6 +784,11 @@ def build_parser() -> argparse.ArgumentParser:
         "-o", "--output", type=Path, default=DEFAULT_OUT, help="output folder (default: %(default)s)"
     )
     application.set_defaults(func=_cmd_application)
+
+
+def _parser_onset(sub: _Commands) -> None:
+    """The ``jacomp onset`` subcommand."""
+    from .walking.safety import DEFAULT_BISECTION_STEPS, DEFAULT_SEEDS
 
     onset = sub.add_parser(
         "onset", help="the largest safe walking-compensation gain, by bisection in simulation"
@@ -803,15 +803,24 @@ def build_parser() -> argparse.ArgumentParser:
         help="upper end of the search (default: 1)",
     )
     onset.add_argument(
-        "--seeds", type=_number(1, 1000, integer=True), default=4, help="nominal walks per value (default: 4)"
+        "--seeds",
+        type=_number(1, 1000, integer=True),
+        default=DEFAULT_SEEDS,
+        help="nominal walks per value (default: %(default)s)",
     )
     onset.add_argument(
-        "--iterations", type=_number(1, 50, integer=True), default=5, help="bisection steps (default: 5)"
+        "--iterations",
+        type=_number(1, 50, integer=True),
+        default=DEFAULT_BISECTION_STEPS,
+        help="bisection steps (default: %(default)s)",
     )
     onset.set_defaults(func=_cmd_onset)
 
+
+def _parser_analyze(sub: _Commands) -> None:
+    """The ``jacomp analyze`` subcommand."""
     from .analysis.conditioning import DEFAULT_GAMMA_BUDGET
-    from .analysis.trajectory_analysis import DEFAULT_K_VALUES
+    from .analysis.trajectory_analysis import DEFAULT_K_VALUES, DEFAULT_TASK_SETS
 
     analyze = sub.add_parser(
         "analyze", help="conditioning along a trajectory (Figs. 6-10), k rule, HTML report"
@@ -822,7 +831,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--tasks",
         action="append",
         help="a task set such as 'com:xy,swing_sole:xyz' (repeat for Fig. 7; the first is "
-        "the primary; default for a biped: 'com:xy,swing_sole:xyz' and 'com:xy')",
+        f"the primary; default for a biped: {' and '.join(map(repr, DEFAULT_TASK_SETS))})",
     )
     analyze.add_argument(
         "--constraints", default="", help="held points stacked below the tasks, e.g. 'foot:xy'"
@@ -848,6 +857,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     analyze.set_defaults(func=_cmd_analyze)
 
+
+def _parser_stability(sub: _Commands) -> None:
+    """The ``jacomp stability`` subcommand."""
     from .compensator import DEFAULT_T
     from .inverses import DEFAULT_K
     from .sim.pd import DEFAULT_K_D, DEFAULT_K_P
@@ -892,6 +904,9 @@ def build_parser() -> argparse.ArgumentParser:
     stability.add_argument("--gravity-compensation", action="store_true", help="the PD adds g(q) (eq. 11)")
     stability.set_defaults(func=_cmd_stability)
 
+
+def _parser_trials(sub: _Commands) -> None:
+    """The ``jacomp trials`` subcommand."""
     trials = sub.add_parser(
         "trials", help="a robustness campaign: paired trials of seeded plant errors, on Dask (docs/trials.md)"
     )
@@ -906,6 +921,9 @@ def build_parser() -> argparse.ArgumentParser:
     trials.add_argument("--serial", action="store_true", help="run every trial in this process, without Dask")
     trials.set_defaults(func=_cmd_trials)
 
+
+def _parser_db(sub: _Commands) -> None:
+    """The ``jacomp db`` subcommand."""
     db = sub.add_parser("db", help="step databases: list, select, build")
     db_sub = db.add_subparsers(dest="action", required=True, metavar="ACTION")
     db_list = db_sub.add_parser("list", help="list the gaits of a database")
@@ -922,6 +940,32 @@ def build_parser() -> argparse.ArgumentParser:
     db_build.add_argument("robot")
     db_build.add_argument("-o", "--output", type=Path, required=True)
     db.set_defaults(func=_cmd_db)
+
+
+_PARSERS: tuple[Callable[[_Commands], None], ...] = (
+    _parser_demo,
+    _parser_scara,
+    _parser_robots,
+    _parser_gait,
+    _parser_check,
+    _parser_play,
+    _parser_application,
+    _parser_onset,
+    _parser_analyze,
+    _parser_stability,
+    _parser_trials,
+    _parser_db,
+)
+"""The subcommands, in the order of ``jacomp --help``."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``jacomp`` command line: one subcommand per `_PARSERS` entry."""
+    parser = _Parser(prog="jacomp", description="Jacobi Compensation of precalculated humanoid trajectories.")
+    parser.add_argument("--version", action="version", version=f"jacomp {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add in _PARSERS:
+        add(sub)
     return parser
 
 

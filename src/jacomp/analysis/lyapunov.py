@@ -60,15 +60,9 @@ def lyapunov_series(
     names = robot.joint_names
     n = len(names)
     k_p, k_d = as_gain(K_P, n, "K_P"), as_gain(K_D, n, "K_D")
-    try:
-        q_a = log.matrix(names)
-        q_d = log.matrix([f"{j}_d" for j in names])
-        qdot_a = log.matrix([f"{j}_dot" for j in names])
-        qdot_d = log.matrix([f"{j}_dot_d" for j in names])
-        qdot_ref = log.matrix([f"{j}_dot_t" for j in names])
-    except KeyError as exc:
-        raise ShapeMismatch(f"the log lacks column {exc}; record it with jacomp.sim.simulate") from None
-    t = log["t"]
+    if tuple(log.joint_names) != tuple(names):
+        raise ShapeMismatch(f"the log's joints {list(log.joint_names)} are not {robot.name}'s {list(names)}")
+    q_a, q_d, qdot_a, qdot_d, qdot_ref, t = log.q_a, log.q_d, log.v_a, log.v_d, log.v_t, log.t
     q_e = q_d - q_a
     qdot_c = qdot_d - qdot_ref
     data = robot.model.createData()

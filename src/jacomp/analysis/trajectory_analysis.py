@@ -19,6 +19,7 @@ from .jacobians import jacobians_along, support_sequence
 
 __all__ = [
     "DEFAULT_K_VALUES",
+    "DEFAULT_TASK_SETS",
     "DEMAND_SPEED",
     "DampingComparison",
     "TrajectoryAnalysis",
@@ -27,6 +28,9 @@ __all__ = [
     "compare_damping",
     "default_policies",
 ]
+
+DEFAULT_TASK_SETS = ("com:xy,swing_sole:xyz", "com:xy")
+"""Task sets analysed by default (a biped): the primary stack, and the CoM alone for Fig. 7."""
 
 DEFAULT_K_VALUES = (0.0, 1e-6, 1e-5, 1e-4, 1e-3)
 """SR weightings compared by default (the paper's Figs. 9–10 and its choice 1e-4)."""
@@ -139,7 +143,7 @@ def analyze_trajectory(
     robot: Robot,
     trajectory: Trajectory,
     *,
-    task_sets: Sequence[str] = ("com:xy,swing_sole:xyz",),
+    task_sets: Sequence[str] = DEFAULT_TASK_SETS,
     constraints: str = "",
     k_values: Sequence[float] = DEFAULT_K_VALUES,
     gamma_budget: float = cond.DEFAULT_GAMMA_BUDGET,

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from ..analysis.lyapunov import lyapunov_series
 from ..atomic import save_figure
 from ..compensator import DEFAULT_T, Compensator
-from ..errors import InvalidBracket, InvalidParameter, JacompError
+from ..errors import InvalidBracket, InvalidParameter, JacompError, ShapeMismatch
 from ..inverses import DEFAULT_K, SRInverse
 from ..limiter import LyapunovLimiter
 from ..models import Robot, load_robot
@@ -35,12 +35,14 @@ from ..sim import (
     SimulationLog,
     simulate,
 )
+from ..sim.loop import write_columns
 from ..tasks import DEFAULT_GAIN_D, DEFAULT_GAIN_P, Constraint, FrameTask
 
 __all__ = [
     "EXPERIMENTS",
     "Experiment",
     "Plane",
+    "ScaraLog",
     "ScaraResult",
     "ScaraSettings",
     "oscillation_onset",
@@ -88,6 +90,59 @@ class ScaraSettings:
     """Scale q̇_c with the Lyapunov limiter of Sec. IV-B (`jacomp.limiter.LyapunovLimiter`)."""
 
 
+@dataclass(frozen=True, eq=False)
+class ScaraLog:
+    """An experiment's samples in plane coordinates (x, y, or x, z when mounted vertically)."""
+
+    t: NDArray[np.float64]
+    """Sample times (N,), s."""
+    q: NDArray[np.float64]
+    """Measured joint positions q1..q4 (N, 4), rad."""
+    hip: NDArray[np.float64]
+    """Hip position (N, 2), m."""
+    foot: NDArray[np.float64]
+    """Foot position (N, 2), m."""
+    error_labels: tuple[str, ...]
+    """Names of the task error rows in plane coordinates, e.g. ``("foot_x", "foot_y")``."""
+    x_err: NDArray[np.float64]
+    """Task errors Δx_c (N, m_t), m."""
+    condition: NDArray[np.float64]
+    """Estimated condition number of the stacked Jacobian (N,)."""
+    qdot_c_norm: NDArray[np.float64]
+    """‖q̇_c‖ (N,), rad/s."""
+    V: NDArray[np.float64]
+    """The Lyapunov function of eq. (8) (N,), J."""
+    V_dot: NDArray[np.float64]
+    """V̇ for the PD law (N,), W."""
+    V_dot_measured: NDArray[np.float64]
+    """V̇ from the samples of V (N,), W."""
+    bound_violations: NDArray[np.float64]
+    """Number of joints breaking the bound (14) (N,)."""
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def columns(self) -> dict[str, NDArray[np.float64]]:
+        """The CSV columns: t, q1..q4, hip_x, hip_y, foot_x, foot_y, err_*, condition, qdot_c_norm,
+        V, V_dot, V_dot_measured, bound_violations."""
+        columns = {"t": self.t, **{f"q{i + 1}": self.q[:, i] for i in range(self.q.shape[1])}}
+        for frame, positions in (("hip", self.hip), ("foot", self.foot)):
+            columns.update({f"{frame}_{axis}": positions[:, a] for a, axis in enumerate("xy")})
+        columns.update({f"err_{label}": self.x_err[:, i] for i, label in enumerate(self.error_labels)})
+        return columns | {
+            "condition": self.condition,
+            "qdot_c_norm": self.qdot_c_norm,
+            "V": self.V,
+            "V_dot": self.V_dot,
+            "V_dot_measured": self.V_dot_measured,
+            "bound_violations": self.bound_violations,
+        }
+
+    def write_csv(self, path: str | Path) -> Path:
+        """Write the log as CSV with a header row (the names of `columns`)."""
+        return write_columns(path, self.columns())
+
+
 @dataclass
 class ScaraResult:
     """An experiment's log in plane coordinates with its summary figures."""
@@ -95,7 +150,7 @@ class ScaraResult:
     experiment: Experiment
     settings: ScaraSettings
     robot: Robot
-    log: SimulationLog
+    log: ScaraLog
     target: NDArray[np.float64]
     """Target of the moved point (hip or foot) in plane coordinates (2,)."""
     foot_start: NDArray[np.float64]
@@ -104,8 +159,7 @@ class ScaraResult:
     @property
     def task_error(self) -> NDArray[np.float64]:
         """‖Δx_c‖ per sample, metres."""
-        names = [c for c in self.log.columns if c.startswith("err_")]
-        return np.linalg.norm(self.log.matrix(names), axis=1)
+        return np.linalg.norm(self.log.x_err, axis=1)
 
     @property
     def settling_time(self) -> float:
@@ -115,13 +169,12 @@ class ScaraResult:
             return 0.0
         if outside[-1] + 1 >= len(self.log):
             return float("inf")
-        return float(self.log["t"][outside[-1] + 1])
+        return float(self.log.t[outside[-1] + 1])
 
     @property
     def foot_drift(self) -> NDArray[np.float64]:
         """Distance of the foot from its start per sample, metres."""
-        foot = self.log.matrix(["foot_x", "foot_y"])
-        return np.linalg.norm(foot - self.foot_start, axis=1)
+        return np.linalg.norm(self.log.foot - self.foot_start, axis=1)
 
 
 def _plane_axes(plane: Plane) -> tuple[str, tuple[int, int]]:
@@ -162,16 +215,9 @@ def run_experiment(experiment: Experiment, settings: ScaraSettings = ScaraSettin
         sites=["hip", "foot"],
     )
     raw = simulate(plant, pd, compensator, q_t=robot.q0, duration=settings.duration, frames=["hip", "foot"])
-    log = _plane_log(raw, robot, compensator, idx)
-    energy = lyapunov_series(robot, raw, K_P=settings.K_P, K_D=settings.K_D, form="pd")
-    log.columns.update(
-        V=energy.V,
-        V_dot=energy.V_dot,
-        V_dot_measured=energy.V_dot_measured,
-        bound_violations=energy.violated.sum(axis=1).astype(float),
-    )
+    log = _plane_log(raw, robot, compensator, idx, settings)
     foot_start = robot.frame_placement(robot.q0, "foot").translation[list(idx)]
-    q_final = robot.configuration(log.matrix([f"q{i + 1}" for i in range(robot.n_joints)])[-1])
+    q_final = robot.configuration(log.q[-1])
     return ScaraResult(experiment, settings, robot, log, target, foot_start, q_final)
 
 
@@ -182,24 +228,32 @@ def _gravity_compensated(settings: ScaraSettings) -> bool:
 
 
 def _plane_log(
-    raw: SimulationLog, robot: Robot, compensator: Compensator, idx: tuple[int, int]
-) -> SimulationLog:
-    """The experiment's CSV columns: t, q1..q4, hip_x, hip_y, foot_x, foot_y, task errors, then
-    the condition estimate, ‖q̇_c‖ and (added by `run_experiment`) the Lyapunov function V (eq. 8,
-    J), V̇ for the PD law and measured (W), and the number of joints breaking the bound (14)."""
-    columns = {"t": raw["t"]}
-    for i, joint in enumerate(robot.joint_names):
-        columns[f"q{i + 1}"] = raw[joint]
-    for frame in ("hip", "foot"):
-        for name, world in zip("xy", idx):
-            columns[f"{frame}_{name}"] = raw[f"{frame}_{'xyz'[world]}"]
+    raw: SimulationLog, robot: Robot, compensator: Compensator, idx: tuple[int, int], settings: ScaraSettings
+) -> ScaraLog:
+    """The experiment's log in plane coordinates, with the Lyapunov function V (eq. 8), V̇ for the
+    PD law and measured, and the number of joints breaking the bound (14)."""
+    if raw.x_err is None or raw.condition is None or raw.qdot_c_norm is None:
+        raise ShapeMismatch("the Scara log needs a compensated run")
     plane_name = {"xyz"[world]: name for name, world in zip("xy", idx)}
+    labels = []
     for label in compensator.labels:
         frame, axis = label.rsplit("_", 1)
-        columns[f"err_{frame}_{plane_name[axis]}"] = raw[f"err_{label}"]
-    columns["condition"] = raw["condition"]
-    columns["qdot_c_norm"] = raw["qdot_c_norm"]
-    return SimulationLog(columns)
+        labels.append(f"{frame}_{plane_name[axis]}")
+    energy = lyapunov_series(robot, raw, K_P=settings.K_P, K_D=settings.K_D, form="pd")
+    return ScaraLog(
+        t=raw.t,
+        q=raw.q_a,
+        hip=raw.frames["hip"][:, list(idx)],
+        foot=raw.frames["foot"][:, list(idx)],
+        error_labels=tuple(labels),
+        x_err=raw.x_err,
+        condition=raw.condition,
+        qdot_c_norm=raw.qdot_c_norm,
+        V=energy.V,
+        V_dot=energy.V_dot,
+        V_dot_measured=energy.V_dot_measured,
+        bound_violations=energy.violated.sum(axis=1).astype(float),
+    )
 
 
 def _chain_points(robot: Robot, q: NDArray[np.float64], idx: tuple[int, int]) -> NDArray[np.float64]:
@@ -273,19 +327,20 @@ def plot_experiment(result: ScaraResult, path: str | Path) -> Path:
     _draw_posture(ax_pose, robot, robot.q0, idx, style="-", color="0.55", label="initial")
     _draw_posture(ax_pose, robot, result.q_final, idx, style="--", color="tab:red", label="final")
     for frame, color in (("hip", "tab:green"), ("foot", "tab:purple")):
-        ax_pose.plot(log[f"{frame}_x"], log[f"{frame}_y"], color=color, lw=1, label=f"{frame} path")
+        points = getattr(log, frame)
+        ax_pose.plot(points[:, 0], points[:, 1], color=color, lw=1, label=f"{frame} path")
     ax_pose.plot(*result.target, "x", color="k", ms=9, mew=2, label="target")
     ax_pose.set_aspect("equal")
     ax_pose.grid(alpha=0.3)
     _plane_labels(ax_pose, result.settings.plane)
     ax_pose.legend(fontsize=7, loc="center right")
-    t = log["t"]
+    t = log.t
     moved = _SHIFTS[result.experiment][0]
-    starts = {f: log.matrix([f"{f}_x", f"{f}_y"])[0] for f in ("hip", "foot")}
+    starts = {"hip": log.hip[0], "foot": log.foot[0]}
     for ax, axis in ((ax_x, "x"), (ax_y, "y")):
         i = "xy".index(axis)
         for frame, color in (("hip", "tab:green"), ("foot", "tab:purple")):
-            ax.plot(t, 100 * (log[f"{frame}_{axis}"] - starts[frame][i]), color=color, label=f"{frame}")
+            ax.plot(t, 100 * (getattr(log, frame)[:, i] - starts[frame][i]), color=color, label=f"{frame}")
         target = 100 * (result.target[i] - starts[moved][i])
         ax.axhline(target, color="k", ls=":", lw=1, label=f"{moved} target")
         plane_axis = axis if axis == "x" or result.settings.plane == "horizontal" else "z"
@@ -315,7 +370,7 @@ def oscillation_growth(experiment: Experiment, settings: ScaraSettings, *, windo
         result = run_experiment(experiment, settings)
     except JacompError:  # divergence ends in a non-finite or singular step
         return float("inf")
-    t, error = result.log["t"], result.task_error
+    t, error = result.log.t, result.task_error
     early = error[(t >= 1.0) & (t < 1.0 + window)].max()
     late = error[t >= t[-1] - window].max()
     return float(late / early) if early > 0 else 0.0

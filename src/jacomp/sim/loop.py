@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import csv
-from collections.abc import Callable, Iterable
+import itertools
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -23,66 +24,137 @@ from .sensors import Sensors
 if TYPE_CHECKING:  # the walking compensator is a controller above the plant: no import at run time
     from ..walking.compensator import WalkCorrection, WalkingCompensator
 
-__all__ = ["SimulationLog", "simulate"]
-
-_WALK_COLUMNS = (
-    "support",
-    "com_plan_x",
-    "com_plan_y",
-    "com_est_x",
-    "com_est_y",
-    "com_ref_x",
-    "com_ref_y",
-    "zmp_plan_x",
-    "zmp_plan_y",
-    "zmp_meas_x",
-    "zmp_meas_y",
-    "zmp_cmd_x",
-    "zmp_cmd_y",
-    "dcm_x",
-    "dcm_y",
-    "dcm_plan_x",
-    "dcm_plan_y",
-    "offset_x",
-    "offset_y",
-    "base_est_x",
-    "base_est_y",
-    "base_est_z",
-    "swing_offset_x",
-    "swing_offset_y",
-)
-"""Walking-compensator columns of a log: plan and estimate in the estimate's world frame (m)."""
+__all__ = ["ContactLog", "SimulationLog", "WalkLog", "simulate", "write_columns"]
 
 
-@dataclass
+class ContactLog(NamedTuple):
+    """The floor's contact per sample (``simulate(..., contacts=True)``)."""
+
+    zmp: NDArray[np.float64]
+    """Centre of pressure on the floor (the ZMP on flat ground) (N, 2), m; NaN without contact."""
+    zmp_margin: NDArray[np.float64]
+    """Its signed distance to the edges of the polygon of the soles in contact (N,), m."""
+    force: NDArray[np.float64]
+    """Normal contact force (N,), N."""
+    feet_touch: NDArray[np.float64]
+    """1 while one sole strikes the other, else 0 (N,)."""
+
+
+class WalkLog(NamedTuple):
+    """The walking compensator's plan, estimate and reference per sample, in the estimate's world
+    frame: (N, 2) each in m, but ``support`` (N,) (0 left, 1 right) and ``base_est`` (N, 3)."""
+
+    support: NDArray[np.float64]
+    com_plan: NDArray[np.float64]
+    com_est: NDArray[np.float64]
+    com_ref: NDArray[np.float64]
+    zmp_plan: NDArray[np.float64]
+    zmp_meas: NDArray[np.float64]
+    zmp_cmd: NDArray[np.float64]
+    dcm: NDArray[np.float64]
+    dcm_plan: NDArray[np.float64]
+    offset: NDArray[np.float64]
+    base_est: NDArray[np.float64]
+    swing_offset: NDArray[np.float64]
+
+
+_WALK_WIDTHS = tuple(3 if name == "base_est" else 1 if name == "support" else 2 for name in WalkLog._fields)
+
+
+@dataclass(frozen=True, eq=False)
 class SimulationLog:
-    """One row per compensator sample; ``columns`` maps CSV column names to arrays (N,).
+    """One row per compensator sample, as typed arrays; `columns` names them for the CSV file.
 
-    ``configurations`` (N, nq) holds the measured configurations (for rendering; not in the CSV).
+    Joint arrays (N, n) follow ``joint_names``; task errors (N, m_t) follow ``labels``.
     """
 
-    columns: dict[str, NDArray[np.float64]] = field(default_factory=dict)
-    configurations: NDArray[np.float64] | None = None
-
-    def __getitem__(self, name: str) -> NDArray[np.float64]:
-        return self.columns[name]
+    joint_names: tuple[str, ...]
+    t: NDArray[np.float64]
+    """Sample times (N,), s."""
+    q_a: NDArray[np.float64]
+    """Measured joint positions (N, n), rad."""
+    q_d: NDArray[np.float64]
+    """Commanded joint positions q_d (N, n), rad."""
+    v_a: NDArray[np.float64]
+    """Measured joint velocities q̇_a (N, n), rad/s."""
+    v_d: NDArray[np.float64]
+    """Commanded joint velocities q̇_d (N, n), rad/s."""
+    v_t: NDArray[np.float64]
+    """Reference joint velocities q̇_t (N, n), rad/s: q̇_c = q̇_d - q̇_t."""
+    configurations: NDArray[np.float64]
+    """Measured configurations (N, nq), Pinocchio's layout (for rendering; not in the CSV)."""
+    frames: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    """World positions (N, 3), m, of the logged plant sites by frame name."""
+    base: NDArray[np.float64] | None = None
+    """Base position (N, 3), m (floating base)."""
+    com: NDArray[np.float64] | None = None
+    """The plant's true centre of mass (N, 3), m (floating base)."""
+    contact: ContactLog | None = None
+    walk: WalkLog | None = None
+    labels: tuple[str, ...] = ()
+    """Names of the task rows of ``x_err``."""
+    x_err: NDArray[np.float64] | None = None
+    """Task errors Δx_c (N, m_t) (with a compensator)."""
+    condition: NDArray[np.float64] | None = None
+    """Estimated condition number of the stacked Jacobian (N,) (with a compensator)."""
+    qdot_c_norm: NDArray[np.float64] | None = None
+    """‖q̇_c‖ (N,), rad/s (with a compensator)."""
 
     def __len__(self) -> int:
-        return len(next(iter(self.columns.values()), ()))
+        return len(self.t)
 
-    def matrix(self, names: Iterable[str]) -> NDArray[np.float64]:
-        """The named columns side by side (N, len(names))."""
-        return np.column_stack([self.columns[n] for n in names])
+    def columns(self) -> dict[str, NDArray[np.float64]]:
+        """The CSV columns by name: ``t``; per joint ``<joint>`` (q_a), ``<joint>_d``, ``<joint>_dot``
+        (q̇_a), ``<joint>_dot_d``, ``<joint>_dot_t``; ``base_*``, ``<frame>_*``, ``zmp_x``, ``zmp_y``,
+        ``zmp_margin``, ``contact_force``, ``feet_touch``, ``com_*``, the walk's columns (``support``,
+        ``com_plan_x``, ...), ``err_<label>``, ``condition``, ``qdot_c_norm``."""
+        columns: dict[str, NDArray[np.float64]] = {"t": self.t}
+        for values, suffix in (
+            (self.q_a, ""),
+            (self.q_d, "_d"),
+            (self.v_a, "_dot"),
+            (self.v_d, "_dot_d"),
+            (self.v_t, "_dot_t"),
+        ):
+            for j, name in enumerate(self.joint_names):
+                columns[f"{name}{suffix}"] = values[:, j]
+        if self.base is not None:
+            columns.update(_axes("base", self.base))
+        for frame, positions in self.frames.items():
+            columns.update(_axes(frame, positions))
+        if self.contact is not None:
+            zmp, margin, force, touch = self.contact
+            columns.update(_axes("zmp", zmp))
+            columns.update(zmp_margin=margin, contact_force=force, feet_touch=touch)
+        if self.com is not None:
+            columns.update(_axes("com", self.com))
+        if self.walk is not None:
+            for name, values in self.walk._asdict().items():
+                columns.update({name: values} if values.ndim == 1 else _axes(name, values))
+        if self.x_err is not None:
+            columns.update({f"err_{label}": self.x_err[:, i] for i, label in enumerate(self.labels)})
+        if self.condition is not None and self.qdot_c_norm is not None:
+            columns.update(condition=self.condition, qdot_c_norm=self.qdot_c_norm)
+        return columns
 
-    def write_csv(self, path: str | Path, names: Iterable[str] | None = None) -> Path:
-        """Write the log (or the named columns) as CSV with a header row."""
-        path = Path(path)
-        names = list(self.columns if names is None else names)
-        with replacing(path) as temporary, temporary.open("w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(names)
-            writer.writerows(self.matrix(names).tolist())
-        return path
+    def write_csv(self, path: str | Path) -> Path:
+        """Write the log as CSV with a header row (the names of `columns`)."""
+        return write_columns(path, self.columns())
+
+
+def _axes(name: str, values: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
+    """``<name>_x``, ``_y`` (, ``_z``) columns of an (N, 2) or (N, 3) array."""
+    return {f"{name}_{axis}": values[:, a] for a, axis in enumerate("xyz"[: values.shape[1]])}
+
+
+def write_columns(path: str | Path, columns: Mapping[str, NDArray[np.float64]]) -> Path:
+    """Write named columns (N,) each as CSV with a header row, atomically."""
+    path = Path(path)
+    with replacing(path) as temporary, temporary.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(list(columns))
+        writer.writerows(np.column_stack(list(columns.values())).tolist())
+    return path
 
 
 def _reference(value: ArrayLike, n_samples: int, n: int, name: str) -> NDArray[np.float64]:
@@ -185,7 +257,7 @@ def simulate(
     contact_log = np.full((n_samples, 4), np.nan)
     com_log = np.full((n_samples, 3), np.nan)
     strikes = np.zeros(n_samples)
-    walk_log = np.full((n_samples, len(_WALK_COLUMNS)), np.nan)
+    walk_log = np.full((n_samples, sum(_WALK_WIDTHS)), np.nan)
     time = np.empty(n_samples)
     done = n_samples
     for k in range(n_samples):
@@ -232,36 +304,35 @@ def simulate(
         if stop is not None and stop(plant):
             done = k + 1
             break
-    columns: dict[str, NDArray[np.float64]] = {"t": time}
-    for j, name in enumerate(robot.joint_names):
-        columns[name] = q_log[:, j]
-    for j, name in enumerate(robot.joint_names):
-        columns[f"{name}_d"] = qd_log[:, j]
-    for suffix, values in (("dot", v_log), ("dot_d", vd_log), ("dot_t", v_ref)):
-        for j, name in enumerate(robot.joint_names):
-            columns[f"{name}_{suffix}"] = values[:, j]
-    if robot.floating_base:
-        for a, axis in enumerate("xyz"):
-            columns[f"base_{axis}"] = configurations[:, a]
-    for i, frame in enumerate(frames):
-        for a, axis in enumerate("xyz"):
-            columns[f"{frame}_{axis}"] = frame_log[:, i, a]
+    cut = slice(0, done)
+    contact = None
     if contacts:
-        for i, name in enumerate(("zmp_x", "zmp_y", "zmp_margin", "contact_force")):
-            columns[name] = contact_log[:, i]
-        columns["feet_touch"] = strikes
-    if robot.floating_base:
-        for a, axis in enumerate("xyz"):
-            columns[f"com_{axis}"] = com_log[:, a]
+        contact = ContactLog(contact_log[cut, :2], contact_log[cut, 2], contact_log[cut, 3], strikes[cut])
+    walk = None
     if walker is not None:
-        for i, name in enumerate(_WALK_COLUMNS):
-            columns[name] = walk_log[:, i]
-    for i, label in enumerate(labels):
-        columns[f"err_{label}"] = err_log[:, i]
-    if controller is not None:
-        columns["condition"] = cond_log
-        columns["qdot_c_norm"] = norm_log
-    return SimulationLog({name: values[:done] for name, values in columns.items()}, configurations[:done])
+        bounds = np.cumsum([0, *_WALK_WIDTHS])
+        parts = [walk_log[cut, a:b] for a, b in itertools.pairwise(bounds)]
+        walk = WalkLog(*(part[:, 0] if part.shape[1] == 1 else part for part in parts))
+    compensated = controller is not None
+    return SimulationLog(
+        joint_names=robot.joint_names,
+        t=time[cut],
+        q_a=q_log[cut],
+        q_d=qd_log[cut],
+        v_a=v_log[cut],
+        v_d=vd_log[cut],
+        v_t=np.array(v_ref[cut]),
+        configurations=configurations[cut],
+        frames={frame: frame_log[cut, i] for i, frame in enumerate(frames)},
+        base=configurations[cut, :3] if robot.floating_base else None,
+        com=com_log[cut] if robot.floating_base else None,
+        contact=contact,
+        walk=walk,
+        labels=labels,
+        x_err=err_log[cut] if compensated else None,
+        condition=cond_log[cut] if compensated else None,
+        qdot_c_norm=norm_log[cut] if compensated else None,
+    )
 
 
 def _contact_row(plant: MujocoPlant) -> tuple[float, float, float, float]:
@@ -275,7 +346,7 @@ def _contact_row(plant: MujocoPlant) -> tuple[float, float, float, float]:
 
 
 def _walk_row(step: WalkCorrection) -> list[float]:
-    """The `_WALK_COLUMNS` of one `jacomp.walking.WalkCorrection`."""
+    """The `WalkLog` row of one `jacomp.walking.WalkCorrection`."""
     reference, state = step.reference, step.state
     return [
         float(step.support),

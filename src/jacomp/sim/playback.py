@@ -146,18 +146,18 @@ def play(
     )
     wall = time.perf_counter() - begin
     q, _ = plant.state()
-    if plant.has_floor:
-        touching = np.flatnonzero(log["contact_force"] > 0.0)  # the soles start exactly at z = 0
-        margin = log["zmp_margin"][touching[0] :] if touching.size else np.array([-np.inf])
+    if log.contact is not None:
+        touching = np.flatnonzero(log.contact.force > 0.0)  # the soles start exactly at z = 0
+        margin = log.contact.zmp_margin[touching[0] :] if touching.size else np.array([-np.inf])
     else:
         margin = np.array([np.nan])
     fell = fallen is not None and fallen(plant)
     com_error, base_error = math.nan, math.nan
-    if robot.floating_base:
+    if log.com is not None:
         done = len(log)
         if {"plan_com_x", "plan_com_y"} <= set(trajectory.plan):
             planned = np.column_stack([trajectory.plan["plan_com_x"], trajectory.plan["plan_com_y"]])
-            true = np.column_stack([log["com_x"], log["com_y"]])
+            true = log.com[:, :2]
             com_error = float(np.linalg.norm(true - planned[:done], axis=1).max())
         if trajectory.base is not None:
             base_error = float(np.linalg.norm(q[:2] - trajectory.base[done - 1, :2]))
@@ -170,7 +170,7 @@ def play(
         fell=fell,
         simulated=float(len(log) * trajectory.period),
         wall=wall,
-        fall_time=float(log["t"][-1] + trajectory.period) if fell else None,  # seen after the sample
+        fall_time=float(log.t[-1] + trajectory.period) if fell else None,  # seen after the sample
         com_error_max=com_error,
         base_error_final=base_error,
     )

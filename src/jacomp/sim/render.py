@@ -13,12 +13,14 @@ from numpy.typing import ArrayLike
 
 from ..atomic import replacing
 from ..errors import JacompError
+from ..models.robot import Robot
+from .loop import SimulationLog
 from .plant import MujocoPlant
 
 if TYPE_CHECKING:  # MuJoCo is imported when rendering: it picks its OpenGL backend then
     import mujoco
 
-__all__ = ["RenderingUnavailable", "render_gif"]
+__all__ = ["RenderingUnavailable", "render_gif", "render_run"]
 
 
 class RenderingUnavailable(JacompError):
@@ -100,3 +102,16 @@ def render_gif(
             optimize=True,
         )
     return path
+
+
+def render_run(
+    robot: Robot,
+    log: SimulationLog,
+    path: str | Path,
+    *,
+    period: float,
+    on_frame: Callable[[int, int], None] | None = None,
+) -> Path:
+    """The animation (GIF) of a run of ``robot``: its logged configurations, ``period`` s per
+    sample; `RenderingUnavailable` where offscreen rendering cannot run."""
+    return render_gif(MujocoPlant(robot), log.configurations, path, period=period, on_frame=on_frame)

@@ -20,7 +20,10 @@ from .files import Trajectory
 from .footsteps import SIDES
 from .zmp import ZmpResidual, multibody_zmp, zmp_residual
 
-__all__ = ["CONTACT_HEIGHT", "MAX_ZMP_PERIOD", "CheckReport", "check_trajectory"]
+__all__ = ["CONTACT_HEIGHT", "DEFAULT_TOLERANCE", "MAX_ZMP_PERIOD", "CheckReport", "check_trajectory"]
+
+DEFAULT_TOLERANCE = 1e-3
+"""Kinematic tolerance of `check_trajectory` in m: plan reproduction, sole slide, penetration."""
 
 MAX_ZMP_PERIOD = 0.01
 """Largest sample period (s) at which the multibody ZMP is judged: it needs accelerations, and
@@ -120,7 +123,9 @@ class CheckReport:
         return out
 
 
-def check_trajectory(robot: Robot, trajectory: Trajectory, *, tolerance: float = 1e-3) -> CheckReport:
+def check_trajectory(
+    robot: Robot, trajectory: Trajectory, *, tolerance: float = DEFAULT_TOLERANCE
+) -> CheckReport:
     """Check a walk of a floating-base robot, against its plan columns where it has them (see
     `generate_gait`); without them (a file from another tool: t, base pose, joints) the soles on
     the ground are those lower than `CONTACT_HEIGHT`, and the plan checks are not judged."""

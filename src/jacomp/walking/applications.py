@@ -28,6 +28,7 @@ from ..atomic import save_figure, staged_folder, write_atomic
 from ..errors import InvalidParameter
 from ..models import load_robot
 from ..sim import JointPD, ModelErrors, MujocoPlant, Payload, Slope
+from ..sim.loop import ContactLog
 from ..sim.playback import Playback, play
 from ..trajectory.footsteps import GaitParameters
 from ..trajectory.gait import generate_gait
@@ -110,6 +111,13 @@ def run_application(
     return ApplicationResult(name, runs["open-loop"], runs["compensated"], files)
 
 
+def _contact(run: Playback) -> ContactLog:
+    """The floor contact of a run (the applications' plants have a floor, so it is logged)."""
+    if run.log.contact is None:
+        raise InvalidParameter("the run logged no floor contact")
+    return run.log.contact
+
+
 def _figure(
     name: str, runs: dict[str, Playback], plan: Mapping[str, NDArray[np.float64]], path: Path
 ) -> Path:
@@ -117,25 +125,25 @@ def _figure(
     top, middle, bottom = figure.subplots(3, 1, sharex=True)
     colours = {"open-loop": "tab:red", "compensated": "tab:blue"}
     for arm, run in runs.items():
-        log = run.log
-        t = log["t"]
+        log, contact = run.log, _contact(run)
+        t = log.t
         n = len(t)
         label = f"{arm}{' (fell)' if run.fell else ''}, on a sole edge {100 * run.edge_fraction:.0f} %"
         if name == "swing-out":
-            top.plot(t, log["feet_touch"], color=colours[arm], label=label)
+            top.plot(t, contact.feet_touch, color=colours[arm], label=label)
             top.set_ylabel("feet touch")
         else:
-            error = log["zmp_x"] - plan["plan_zmp_x"][:n]
+            error = contact.zmp[:, 0] - plan["plan_zmp_x"][:n]
             top.plot(t, 1e3 * error, color=colours[arm], lw=0.8, label=label)
             top.set_ylabel("ZMP - plan, x (mm)")
-        middle.plot(t, 1e3 * log["zmp_margin"], color=colours[arm], lw=0.8)
-        com = np.hypot(log["com_x"] - plan["plan_com_x"][:n], log["com_y"] - plan["plan_com_y"][:n])
+        middle.plot(t, 1e3 * contact.zmp_margin, color=colours[arm], lw=0.8)
+        com = np.full((n, 3), np.nan) if log.com is None else log.com
+        com = np.hypot(com[:, 0] - plan["plan_com_x"][:n], com[:, 1] - plan["plan_com_y"][:n])
         bottom.plot(t, 1e3 * com, color=colours[arm], lw=0.8)
     compensated = runs["compensated"].log
-    if name != "swing-out":
-        bottom.plot(
-            compensated["t"], 1e3 * compensated["offset_x"], color="k", ls="--", label="learnt CoM offset, x"
-        )
+    if name != "swing-out" and compensated.walk is not None:
+        offset = 1e3 * compensated.walk.offset[:, 0]
+        bottom.plot(compensated.t, offset, color="k", ls="--", label="learnt CoM offset, x")
         bottom.legend(loc="upper left", fontsize=8)
     middle.set_ylabel("ZMP margin (mm)")
     bottom.set_ylabel("CoM - plan (mm)")

@@ -25,7 +25,13 @@ from ..trajectory.files import Trajectory
 from .compensator import WalkingCompensator
 from .feedback import Feedback, FeedbackGains
 
-__all__ = ["Onset", "gain_onset"]
+__all__ = ["DEFAULT_BISECTION_STEPS", "DEFAULT_SEEDS", "Onset", "gain_onset"]
+
+DEFAULT_SEEDS = 4
+"""Nominal walks (seeds of the initial posture's spread) tried at each gain value."""
+
+DEFAULT_BISECTION_STEPS = 5
+"""Bisection steps of `gain_onset`: the onset to 1/32 of the search interval."""
 
 
 class Onset(NamedTuple):
@@ -47,9 +53,9 @@ def gain_onset(
     gain: str,
     upper: float,
     feedback: Feedback | None = None,
-    seeds: int = 4,
+    seeds: int = DEFAULT_SEEDS,
     spread: float = 0.05,
-    iterations: int = 5,
+    iterations: int = DEFAULT_BISECTION_STEPS,
     on_walk: Callable[[float, int, bool], None] | None = None,
 ) -> Onset:
     """Bisect ``gain`` (a `FeedbackGains` field) on [0, upper] for the largest safe value."""
