@@ -193,3 +193,14 @@ def test_gait_feet_that_would_overlap_are_refused(tmp_path, capsys):
     assert main(["gait", "biped17", "--width", "0.05", "-o", str(tmp_path / "w.csv")]) == 2
     assert "feet would overlap" in capsys.readouterr().err
     assert not (tmp_path / "w.csv").exists()
+
+
+def test_gain_options_have_the_tasks_names_and_keep_the_former_ones():
+    from jacomp.cli import build_parser
+
+    parser = build_parser()
+    for command in (["scara", "foot-out"], ["stability"]):
+        new = parser.parse_args([*command, "--gain-p", "7", "--gain-d", "0.2"])
+        old = parser.parse_args([*command, "--gamma-p", "7", "--gamma-d", "0.2"])
+        assert (new.gain_p, new.gain_d) == (old.gain_p, old.gain_d) == (7.0, 0.2)
+    assert "--gamma-p" not in parser._subparsers._group_actions[0].choices["stability"].format_help()

@@ -35,8 +35,8 @@ def test_bound_readings_by_hand():
         velocity_bound(**args, K_P=K_P, K_D=K_D, form="other")
 
 
-def _foot_out(robot, gamma_p, limiter=None, duration=4.0):
-    foot = jc.FrameTask(robot, "foot", axes="xy", gain_p=gamma_p)
+def _foot_out(robot, gain_p, limiter=None, duration=4.0):
+    foot = jc.FrameTask(robot, "foot", axes="xy", gain_p=gain_p)
     foot.set_target(robot.frame_placement(robot.q0, "foot").translation[:2] + np.array([0.2, 0.0]))
     compensator = jc.Compensator(robot, [foot], limiter=limiter)
     log = simulate(

@@ -83,8 +83,8 @@ def test_too_high_gamma_p_oscillates_where_the_onset_says():
     onset = oscillation_onset("foot-out", settings, tolerance=0.25)
     assert 15.0 < onset < 22.0  # measured 18.7 1/s with K_P = 2000, K_D = 90, Γ_D = 0.1
     assert onset > 3 * DEFAULT_GAIN_P  # the default keeps a margin
-    assert oscillation_growth("foot-out", replace(settings, gamma_p=0.85 * onset)) < 1.0
-    assert oscillation_growth("foot-out", replace(settings, gamma_p=1.15 * onset)) > 1.0
+    assert oscillation_growth("foot-out", replace(settings, gain_p=0.85 * onset)) < 1.0
+    assert oscillation_growth("foot-out", replace(settings, gain_p=1.15 * onset)) > 1.0
     # a softer PD loop (lower bandwidth) lowers the onset
     soft = oscillation_onset("foot-out", replace(settings, K_P=400.0, K_D=40.0), tolerance=0.25)
     assert soft < 0.6 * onset

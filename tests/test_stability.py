@@ -37,14 +37,14 @@ def foot(scara) -> jc.FrameTask:
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "change",
-    [{}, {"gamma_d": 0.0}, {"K_P": 400.0, "K_D": 40.0}],
+    [{}, {"gain_d": 0.0}, {"K_P": 400.0, "K_D": 40.0}],
     ids=["defaults", "no-gamma-d", "soft-pd"],
 )
 def test_largest_stable_gain_predicts_the_simulated_onset(scara, foot, q_final, change):
     settings = replace(ScaraSettings(duration=8.0), **change)
     simulated = oscillation_onset("foot-out", settings, tolerance=0.25)
     predict = lambda q: largest_stable_gain(  # noqa: E731
-        scara, [foot], q=q, gamma_d=settings.gamma_d, **scara_gains(settings)
+        scara, [foot], q=q, gain_d=settings.gain_d, **scara_gains(settings)
     )
     at_final, at_start = predict(q_final), predict(scara.q0)
     print(f"{change}: predicted {at_final:.2f} (at q0 {at_start:.2f}), simulated {simulated:.2f} 1/s")
@@ -55,25 +55,25 @@ def test_largest_stable_gain_predicts_the_simulated_onset(scara, foot, q_final, 
 @pytest.mark.slow
 def test_spectral_radius_below_one_at_defaults_and_above_at_twice_the_limit(scara, foot, q_final):
     gains = scara_gains()
-    limit = largest_stable_gain(scara, [foot], q=q_final, gamma_d=DEFAULTS.gamma_d, **gains)
-    at = lambda gamma_p: certificate(  # noqa: E731
-        scara, [foot], q=q_final, gamma_p=gamma_p, gamma_d=DEFAULTS.gamma_d, **gains
+    limit = largest_stable_gain(scara, [foot], q=q_final, gain_d=DEFAULTS.gain_d, **gains)
+    at = lambda gain_p: certificate(  # noqa: E731
+        scara, [foot], q=q_final, gain_p=gain_p, gain_d=DEFAULTS.gain_d, **gains
     )
-    assert at(DEFAULTS.gamma_p).stable and at(DEFAULTS.gamma_p).spectral_radius < 1.0
+    assert at(DEFAULTS.gain_p).stable and at(DEFAULTS.gain_p).spectral_radius < 1.0
     assert not at(2 * limit).stable and at(2 * limit).spectral_radius > 1.0
     assert at(limit - 0.01).spectral_radius < 1.0 < at(limit + 0.01).spectral_radius
 
 
-@pytest.mark.parametrize("gamma_d", [0.0, 0.1, 0.5])
-def test_small_T_and_a_perfect_pd_give_the_ideal_task_dynamics(scara, foot, gamma_d):
+@pytest.mark.parametrize("gain_d", [0.0, 0.1, 0.5])
+def test_small_T_and_a_perfect_pd_give_the_ideal_task_dynamics(scara, foot, gain_d):
     # λ = Γ_P / (1 + Γ_D) << K_P / K_D (PD lag) << 1 / T << K_D / M: q̇ follows q̇_d.
-    gamma_p, T = 5.0, 1e-4
+    gain_p, T = 5.0, 1e-4
     cert = certificate(
-        scara, [foot], q=scara.q0, K_P=1e6, K_D=1e4, gamma_p=gamma_p, gamma_d=gamma_d,
+        scara, [foot], q=scara.q0, K_P=1e6, K_D=1e4, gain_p=gain_p, gain_d=gain_d,
         T=T, k=1e-4, plant_model="continuous",
     )  # fmt: skip
     rates = np.sort(-np.log(np.abs(cert.eigenvalues)) / T)
-    ideal = gamma_p / (1.0 + gamma_d)
+    ideal = gain_p / (1.0 + gain_d)
     np.testing.assert_allclose(rates[:2], ideal, rtol=1e-2)  # one mode per task row
     assert rates[2] > 10 * ideal  # the rest is the PD, much faster
     # The slow modes lie within 5e-4 of 1: a threshold on |λ - 1| could not tell them apart.
@@ -94,7 +94,7 @@ def test_structural_eigenvalues_are_the_equilibria(scara, tasks, constraints, st
     make = lambda rows: [jc.FrameTask(scara, frame, axes=axes) for frame, axes in rows]  # noqa: E731
     cert = certificate(
         scara, make(tasks), [jc.Constraint(t) for t in make(constraints)], q=scara.q0,
-        gamma_p=5.0, gamma_d=0.1, **scara_gains(),
+        gain_p=5.0, gain_d=0.1, **scara_gains(),
     )  # fmt: skip
     n = scara.n_joints
     assert cert.structural_count == structural == cert.structural_basis.shape[1]
@@ -112,9 +112,9 @@ def test_stretched_out_singular_and_beyond_the_integrator(scara, foot):
     # more equilibrium direction. There λ_min(M) = 0.03 kg m², so K_D dt / λ_min(M) = 3 > 2 and
     # the explicit PD at 1 kHz diverges by itself, which only the "euler" model sees.
     stretched = np.zeros(4)
-    args = {"q": stretched, "gamma_d": 0.1, **scara_gains()}
-    euler = certificate(scara, [foot], gamma_p=1.0, plant_model="euler", **args)
-    analogue = certificate(scara, [foot], gamma_p=1.0, plant_model="continuous", **args)
+    args = {"q": stretched, "gain_d": 0.1, **scara_gains()}
+    euler = certificate(scara, [foot], gain_p=1.0, plant_model="euler", **args)
+    analogue = certificate(scara, [foot], gain_p=1.0, plant_model="continuous", **args)
     assert euler.structural_count == analogue.structural_count == 3
     assert analogue.stable and euler.spectral_radius > 2.0
     pd, plant = JointPD(scara, K_P=DEFAULTS.K_P, K_D=DEFAULTS.K_D), MujocoPlant(scara)
@@ -154,7 +154,7 @@ def test_one_sample_map_matches_mujoco(mount, compensated):
     def mismatch(plant_model: str, gravity_compensation: bool = compensated) -> float:
         cert = certificate(
             robot, [jc.FrameTask(robot, "foot", axes=axes)], q=q_star, K_P=K_P, K_D=K_D,
-            gamma_p=5.0, gamma_d=0.1, T=T, k=1e-4, plant_model=plant_model,
+            gain_p=5.0, gain_d=0.1, T=T, k=1e-4, plant_model=plant_model,
             gravity_compensation=gravity_compensation,
         )  # fmt: skip
         return np.linalg.norm(cert.matrix @ z - z_next) / np.linalg.norm(z_next)
@@ -168,24 +168,24 @@ def test_one_sample_map_matches_mujoco(mount, compensated):
 
 def test_gains_per_joint_and_per_row_equal_scalars(scara, foot):
     common = {"q": scara.q0, "T": 0.004, "k": 1e-4}
-    scalar = certificate(scara, [foot], K_P=2000.0, K_D=90.0, gamma_p=5.0, gamma_d=0.1, **common)
+    scalar = certificate(scara, [foot], K_P=2000.0, K_D=90.0, gain_p=5.0, gain_d=0.1, **common)
     vector = certificate(
-        scara, [foot], K_P=[2000.0] * 4, K_D=[90.0] * 4, gamma_p=[5.0, 5.0], gamma_d=[0.1, 0.1], **common
+        scara, [foot], K_P=[2000.0] * 4, K_D=[90.0] * 4, gain_p=[5.0, 5.0], gain_d=[0.1, 0.1], **common
     )
     np.testing.assert_allclose(vector.eigenvalues, scalar.eigenvalues)
     assert isinstance(scalar, StabilityCertificate)
-    anisotropic = certificate(scara, [foot], K_P=2000.0, K_D=90.0, gamma_p=[5.0, 50.0], gamma_d=0.1, **common)
+    anisotropic = certificate(scara, [foot], K_P=2000.0, K_D=90.0, gain_p=[5.0, 50.0], gain_d=0.1, **common)
     assert anisotropic.spectral_radius != pytest.approx(scalar.spectral_radius)
 
 
 def test_continuous_model_ignores_the_timestep(scara, foot):
-    args = {"q": scara.q0, "gamma_p": 5.0, "gamma_d": 0.1, "plant_model": "continuous", **scara_gains()}
+    args = {"q": scara.q0, "gain_p": 5.0, "gain_d": 0.1, "plant_model": "continuous", **scara_gains()}
     a = certificate(scara, [foot], timestep=0.001, **args)
     b = certificate(scara, [foot], timestep=0.0003, **args)  # not a divisor of T: unused here
     np.testing.assert_allclose(a.eigenvalues, b.eigenvalues)
 
 
-GOOD = {"K_P": 2000.0, "K_D": 90.0, "gamma_p": 5.0, "gamma_d": 0.1, "T": 0.004, "k": 1e-4}
+GOOD = {"K_P": 2000.0, "K_D": 90.0, "gain_p": 5.0, "gain_d": 0.1, "T": 0.004, "k": 1e-4}
 
 
 @pytest.mark.parametrize(
@@ -194,9 +194,9 @@ GOOD = {"K_P": 2000.0, "K_D": 90.0, "gamma_p": 5.0, "gamma_d": 0.1, "T": 0.004, 
         ({"K_P": 0.0}, jc.InvalidGain),
         ({"K_D": -1.0}, jc.InvalidGain),
         ({"K_P": [2000.0, 2000.0, 0.0, 2000.0]}, jc.InvalidGain),
-        ({"gamma_p": 0.0}, jc.InvalidGain),
-        ({"gamma_p": [5.0, -5.0]}, jc.InvalidGain),
-        ({"gamma_d": -0.1}, jc.InvalidGain),
+        ({"gain_p": 0.0}, jc.InvalidGain),
+        ({"gain_p": [5.0, -5.0]}, jc.InvalidGain),
+        ({"gain_d": -0.1}, jc.InvalidGain),
         ({"T": 0.0}, jc.InvalidParameter),
         ({"T": -0.004}, jc.InvalidParameter),
         ({"T": 0.0045}, jc.InvalidParameter),  # not a multiple of the 1 ms physics step
@@ -206,7 +206,7 @@ GOOD = {"K_P": 2000.0, "K_D": 90.0, "gamma_p": 5.0, "gamma_d": 0.1, "T": 0.004, 
         ({"q": np.zeros(3)}, jc.ShapeMismatch),
         ({"q": np.full(4, np.nan)}, jc.NonFiniteValue),
         ({"K_P": [2000.0] * 3}, jc.ShapeMismatch),
-        ({"gamma_p": [5.0] * 3}, jc.ShapeMismatch),
+        ({"gain_p": [5.0] * 3}, jc.ShapeMismatch),
     ],
 )
 def test_invalid_input_raises_jacomp_errors(scara, foot, change, error):
@@ -225,11 +225,11 @@ def test_floating_base_is_refused(scara):
     with pytest.raises(jc.RobotModelError, match="fixed-base"):
         certificate(floating, [task], q=floating.q0, **GOOD)
     with pytest.raises(jc.JacompError):
-        largest_stable_gain(floating, [task], q=floating.q0, K_P=2000.0, K_D=90.0, gamma_d=0.1)
+        largest_stable_gain(floating, [task], q=floating.q0, K_P=2000.0, K_D=90.0, gain_d=0.1)
 
 
 def test_largest_stable_gain_needs_a_bracket(scara, foot):
-    args = {"q": scara.q0, "gamma_d": 0.1, **scara_gains()}
+    args = {"q": scara.q0, "gain_d": 0.1, **scara_gains()}
     with pytest.raises(jc.InvalidBracket, match="stable up to"):
         largest_stable_gain(scara, [foot], low=1.0, high=10.0, **args)
     with pytest.raises(jc.InvalidBracket, match="already unstable"):

@@ -83,8 +83,8 @@ def _scara_settings(args: argparse.Namespace) -> ScaraSettings:
     return ScaraSettings(
         K_P=args.kp if args.kp is not None else defaults.K_P,
         K_D=args.kd if args.kd is not None else defaults.K_D,
-        gamma_p=args.gamma_p if args.gamma_p is not None else defaults.gamma_p,
-        gamma_d=args.gamma_d if args.gamma_d is not None else defaults.gamma_d,
+        gain_p=args.gain_p if args.gain_p is not None else defaults.gain_p,
+        gain_d=args.gain_d if args.gain_d is not None else defaults.gain_d,
         T=args.T if args.T is not None else defaults.T,
         k=args.k if args.k is not None else defaults.k,
         duration=args.duration if args.duration is not None else defaults.duration,
@@ -435,12 +435,12 @@ def _cmd_stability(args: argparse.Namespace) -> int:
         q=q,
         K_P=pd.K_P,
         K_D=pd.K_D,
-        gamma_d=args.gamma_d,
+        gain_d=args.gain_d,
         T=args.T,
         k=args.k,
         gravity_compensation=args.gravity_compensation,
     )
-    result = certificate(robot, tasks, constraints, gamma_p=args.gamma_p, **common)
+    result = certificate(robot, tasks, constraints, gain_p=args.gain_p, **common)
     limit = largest_stable_gain(robot, tasks, constraints, **common)
     verdict = "STABLE" if result.stable else "UNSTABLE"
     print(
@@ -448,7 +448,7 @@ def _cmd_stability(args: argparse.Namespace) -> int:
         f"at q = {np.array2string(robot.joints(q), precision=3)}"
     )
     print(
-        f"  K_P = {pd.K_P[0]:g}, K_D = {pd.K_D[0]:g}, Γ_P = {args.gamma_p:g}, Γ_D = {args.gamma_d:g}, "
+        f"  K_P = {pd.K_P[0]:g}, K_D = {pd.K_D[0]:g}, Γ_P = {args.gain_p:g}, Γ_D = {args.gain_d:g}, "
         f"T = {args.T * 1e3:g} ms, k = {args.k:g}"
     )
     print(
@@ -457,7 +457,7 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     )
     top = ", ".join(f"{abs(e):.4f}∠{np.degrees(np.angle(e)):.1f}°" for e in result.eigenvalues[:6])
     print(f"  largest |eigenvalues|: {top}")
-    print(f"  largest stable Γ_P: {limit:.3f} 1/s ({limit / args.gamma_p:.2f} × the given Γ_P)")
+    print(f"  largest stable Γ_P: {limit:.3f} 1/s ({limit / args.gain_p:.2f} × the given Γ_P)")
     return 0 if result.stable else 1
 
 
@@ -531,6 +531,18 @@ def _cmd_trials(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_gains(
+    parser: argparse.ArgumentParser, *, gain_p: float | None, gain_d: float | None, help_p: str, help_d: str
+) -> None:
+    """``--gain-p`` (Γ_P, 1/s) and ``--gain-d`` (Γ_D), as the tasks name them; ``--gamma-p`` and
+    ``--gamma-d``, their former names, stay as hidden aliases."""
+    p_type, d_type = _number(0.0, 1e4, open_low=True), _number(0.0, 1e3)
+    parser.add_argument("--gain-p", type=p_type, default=gain_p, help=f"Γ_P in 1/s (default: {help_p})")
+    parser.add_argument("--gain-d", type=d_type, default=gain_d, help=f"Γ_D (default: {help_d})")
+    parser.add_argument("--gamma-p", dest="gain_p", type=p_type, default=gain_p, help=argparse.SUPPRESS)
+    parser.add_argument("--gamma-d", dest="gain_d", type=d_type, default=gain_d, help=argparse.SUPPRESS)
+
+
 def _add_scara_options(parser: argparse.ArgumentParser) -> None:
     from .experiments.scara import Plane, ScaraSettings
 
@@ -544,10 +556,7 @@ def _add_scara_options(parser: argparse.ArgumentParser) -> None:
         default=d.plane,
         help="plane of motion; vertical puts gravity in the plane (default: %(default)s)",
     )
-    parser.add_argument(
-        "--gamma-p", type=_number(0.0, 1e4, open_low=True), help=f"Γ_P in 1/s (default: {d.gamma_p:g})"
-    )
-    parser.add_argument("--gamma-d", type=_number(0.0, 1e3), help=f"Γ_D (default: {d.gamma_d:g})")
+    _add_gains(parser, gain_p=None, gain_d=None, help_p=f"{d.gain_p:g}", help_d=f"{d.gain_d:g}")
     parser.add_argument(
         "--kp",
         type=_number(0.0, 1e7, open_low=True),
@@ -883,14 +892,8 @@ def _parser_stability(sub: _Commands) -> None:
         type=_number(0.0, 1e6, open_low=True),
         help=f"K_D (default: the robot's, else {DEFAULT_K_D:g})",
     )
-    stability.add_argument(
-        "--gamma-p",
-        type=_number(0.0, 1e4, open_low=True),
-        default=DEFAULT_GAIN_P,
-        help="Γ_P (default: %(default)s)",
-    )
-    stability.add_argument(
-        "--gamma-d", type=_number(0.0, 1e3), default=DEFAULT_GAIN_D, help="Γ_D (default: %(default)s)"
+    _add_gains(
+        stability, gain_p=DEFAULT_GAIN_P, gain_d=DEFAULT_GAIN_D, help_p="%(default)s", help_d="%(default)s"
     )
     stability.add_argument(
         "--T",

@@ -301,16 +301,16 @@ def recommend_k(
         kappa = sr_condition(series, k)
         # inverted_cdf: the smallest Gamma reached by at least `percentile` % of the samples,
         # so "percentile <= budget" is exactly "Gamma <= budget on >= percentile % of them".
-        gamma_p = float(np.percentile(gamma, percentile, method="inverted_cdf"))
+        gamma_at_percentile = float(np.percentile(gamma, percentile, method="inverted_cdf"))
         rows.append(
             KCandidate(
                 k=float(k),
                 gamma_max=float(gamma.max()),
-                gamma_percentile=gamma_p,
+                gamma_percentile=gamma_at_percentile,
                 within_budget=float(np.mean(gamma <= gamma_budget)),
                 kappa_max=float(kappa.max()),
                 kappa_median=float(np.median(kappa)),
-                meets_rule=gamma_p <= gamma_budget,
+                meets_rule=gamma_at_percentile <= gamma_budget,
             )
         )
     table = tuple(rows)

@@ -156,11 +156,11 @@ class _Linearisation:
         self.Phi = held[: 2 * n, : 2 * n]  # (2n, 2n) state over T
         self.Gamma = held[: 2 * n, 2 * n :]  # (2n, 2n) held input [δq_d; δq̇_d] over T
 
-    def certificate(self, gamma_p: NDArray[np.float64], gamma_d: NDArray[np.float64]) -> StabilityCertificate:
+    def certificate(self, gain_p: NDArray[np.float64], gain_d: NDArray[np.float64]) -> StabilityCertificate:
         n, m_t, T = self.n, self.m_t, self.T
         J_t, J_star_t = self.J[:m_t], self.J_star[:, :m_t]
-        G_P = J_star_t @ (gamma_p[:, None] * J_t)  # q̇_c = -G_P δq - G_D δq̇   (n, n)
-        G_D = J_star_t @ (gamma_d[:, None] * J_t)
+        G_P = J_star_t @ (gain_p[:, None] * J_t)  # q̇_c = -G_P δq - G_D δq̇   (n, n)
+        G_D = J_star_t @ (gain_d[:, None] * J_t)
         eye, zero = np.eye(n), np.zeros((n, n))
         qdot_c = np.hstack([-G_P, -G_D, zero])  # (n, 3n)
         dq = np.hstack([-T * G_P, -T * G_D, eye])  # δΔq_k  (n, 3n)
@@ -191,12 +191,12 @@ class _Linearisation:
 
 
 def _gains(
-    linearisation: _Linearisation, gamma_p: ArrayLike, gamma_d: ArrayLike
+    linearisation: _Linearisation, gain_p: ArrayLike, gain_d: ArrayLike
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     m_t = linearisation.m_t
     return (
-        as_gain(gamma_p, m_t, "gamma_p (Γ_P per task row, 1/s)"),
-        as_gain(gamma_d, m_t, "gamma_d (Γ_D per task row)", allow_zero=True),
+        as_gain(gain_p, m_t, "gain_p (Γ_P per task row, 1/s)"),
+        as_gain(gain_d, m_t, "gain_d (Γ_D per task row)", allow_zero=True),
     )
 
 
@@ -208,8 +208,8 @@ def certificate(
     q: ArrayLike,
     K_P: ArrayLike,
     K_D: ArrayLike,
-    gamma_p: ArrayLike,
-    gamma_d: ArrayLike,
+    gain_p: ArrayLike,
+    gain_d: ArrayLike,
     T: float = DEFAULT_T,
     k: float = DEFAULT_K,
     timestep: float = DEFAULT_TIMESTEP,
@@ -238,7 +238,7 @@ def certificate(
         plant_model=plant_model,
         gravity_compensation=gravity_compensation,
     )
-    return linearisation.certificate(*_gains(linearisation, gamma_p, gamma_d))
+    return linearisation.certificate(*_gains(linearisation, gain_p, gain_d))
 
 
 def largest_stable_gain(
@@ -249,7 +249,7 @@ def largest_stable_gain(
     q: ArrayLike,
     K_P: ArrayLike,
     K_D: ArrayLike,
-    gamma_d: ArrayLike,
+    gain_d: ArrayLike,
     T: float = DEFAULT_T,
     k: float = DEFAULT_K,
     timestep: float = DEFAULT_TIMESTEP,
@@ -284,11 +284,11 @@ def largest_stable_gain(
         plant_model=plant_model,
         gravity_compensation=gravity_compensation,
     )
-    _, gamma_d = _gains(linearisation, 1.0, gamma_d)
+    _, gain_d = _gains(linearisation, 1.0, gain_d)
     ones = np.ones(linearisation.m_t)
 
-    def stable(gamma_p: float) -> bool:
-        return linearisation.certificate(gamma_p * ones, gamma_d).stable
+    def stable(gain_p: float) -> bool:
+        return linearisation.certificate(gain_p * ones, gain_d).stable
 
     if not stable(low):
         raise InvalidBracket(f"the loop is already unstable at Γ_P = {low}; lower `low`")

@@ -75,8 +75,8 @@ class ScaraSettings:
 
     K_P: float = DEFAULT_K_P
     K_D: float = DEFAULT_K_D
-    gamma_p: float = DEFAULT_GAIN_P
-    gamma_d: float = DEFAULT_GAIN_D
+    gain_p: float = DEFAULT_GAIN_P
+    gain_d: float = DEFAULT_GAIN_D
     T: float = DEFAULT_T
     k: float = DEFAULT_K
     timestep: float = DEFAULT_TIMESTEP
@@ -193,7 +193,7 @@ def run_experiment(experiment: Experiment, settings: ScaraSettings = ScaraSettin
     axes, idx = _plane_axes(settings.plane)
     robot = load_robot("scara4", mount=settings.plane)
     frame, shift, hold_foot = _SHIFTS[experiment]
-    task = FrameTask(robot, frame, axes=axes, gain_p=settings.gamma_p, gain_d=settings.gamma_d)
+    task = FrameTask(robot, frame, axes=axes, gain_p=settings.gain_p, gain_d=settings.gain_d)
     start = robot.frame_placement(robot.q0, frame).translation[list(idx)]
     target = start + np.array([shift, 0.0])
     task.set_target(target)
@@ -352,7 +352,7 @@ def plot_experiment(result: ScaraResult, path: str | Path) -> Path:
     fig.suptitle(
         f"scara4 {result.experiment}: settled to 1 mm at {result.settling_time:.2f} s, final error "
         f"{result.task_error[-1] * 1e3:.3f} mm, foot drift max {result.foot_drift.max() * 1e3:.1f} mm "
-        f"(Γ_P={s.gamma_p:g}, Γ_D={s.gamma_d:g}, K_P={s.K_P:g}, K_D={s.K_D:g}, "
+        f"(Γ_P={s.gain_p:g}, Γ_D={s.gain_d:g}, K_P={s.K_P:g}, K_D={s.K_D:g}, "
         f"T={s.T * 1e3:g} ms, k={s.k:g})",
         fontsize=9,
     )
@@ -388,7 +388,7 @@ def oscillation_onset(
 
     Sec. IV's warning in numbers: the outer loop must stay below the PD loop's bandwidth.
     """
-    growth = lambda gamma_p: oscillation_growth(experiment, replace(settings, gamma_p=gamma_p))  # noqa: E731
+    growth = lambda gain_p: oscillation_growth(experiment, replace(settings, gain_p=gain_p))  # noqa: E731
     if growth(low) >= 1.0 or growth(high) < 1.0:
         raise InvalidBracket(f"no oscillation onset between Γ_P = {low} and {high}")
     while high - low > tolerance:
