@@ -43,7 +43,7 @@ def main() -> None:
         robot = jc.load_robot(name)
         generate, gait = best_of(lambda: generate_gait(robot, parameters))  # noqa: B023
         height = robot.com(robot.q0)[2]
-        preview, _ = best_of(lambda: PreviewController(com_height=height, dt=0.004).track(gait.samples.zmp))  # noqa: B023
+        preview, _ = best_of(lambda: PreviewController(com_height=height, T=0.004).track(gait.samples.zmp))  # noqa: B023
         playback, result = best_of(lambda: play(robot, gait.trajectory, JointPD(robot)), repeat=2)  # noqa: B023
         outcome = "fell" if result.fell else f"stayed up, base x = {result.base_final[0]:.2f} m"
         print(

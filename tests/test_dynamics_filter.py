@@ -83,7 +83,7 @@ def test_filter_keeps_only_improving_passes(talos):
     q = np.tile(talos.q0, (300, 1))
     com = np.tile(talos.com(talos.q0)[:2], (300, 1))
     zmp_ref = com + np.array([0.01, 0.0])  # a reference a standing robot misses by 1 cm
-    preview = PreviewController(com_height=talos.com(talos.q0)[2], dt=T)
+    preview = PreviewController(com_height=talos.com(talos.q0)[2], T=T)
     result = filter_com(talos, preview, zmp_ref, com, q, realise=lambda c: q, iterations=3)
     assert result.iterations == 0
     np.testing.assert_array_equal(result.com, com)

@@ -39,7 +39,7 @@ def footstep_reference(dt: float, *, stand: float = 2.0, steps: int = 10) -> np.
 
 
 def test_cart_table_discretisation_is_exact():
-    pc = PreviewController(com_height=Z_C, dt=0.005)
+    pc = PreviewController(com_height=Z_C, T=0.005)
     continuous = np.zeros((4, 4))  # jerk-driven triple integrator [c, ċ, c̈ | u]
     continuous[0, 1] = continuous[1, 2] = continuous[2, 3] = 1.0
     discrete = scipy.linalg.expm(continuous * 0.005)
@@ -50,7 +50,7 @@ def test_cart_table_discretisation_is_exact():
 
 def test_gains_match_riccati_iteration_and_reference_values():
     # Kajita's case: dt = 5 ms, z_c = 0.814 m, Qe = 1, Qx = 0, R = 1e-6.
-    pc = PreviewController(com_height=Z_C, dt=0.005)
+    pc = PreviewController(com_height=Z_C, T=0.005)
     At, Bt, Qt = augmented(pc)
     P = Qt.copy()  # Riccati difference equation iterated to its fixed point, no scipy solver
     for _ in range(20000):
@@ -69,7 +69,7 @@ def test_gains_match_riccati_iteration_and_reference_values():
 
 @pytest.mark.parametrize("dt", [0.004, 0.005, 0.01])
 def test_riccati_solution_properties(dt):
-    pc = PreviewController(com_height=Z_C, dt=dt)
+    pc = PreviewController(com_height=Z_C, T=dt)
     At, Bt, Qt = augmented(pc)
     P = scipy.linalg.solve_discrete_are(At, Bt, Qt, np.array([[pc.R]]))
     S = pc.R + (Bt.T @ P @ Bt)[0, 0]
@@ -86,7 +86,7 @@ def test_riccati_solution_properties(dt):
 
 @pytest.mark.parametrize("dt", [0.004, 0.005, 0.01])
 def test_preview_gains_decay(dt):
-    pc = PreviewController(com_height=Z_C, dt=dt)
+    pc = PreviewController(com_height=Z_C, T=dt)
     assert pc.preview_steps == round(1.6 / dt)
     assert pc.Gd.shape == (pc.preview_steps,)
     np.testing.assert_allclose(pc.Gd[0], -pc.Gi, rtol=1e-12)
@@ -96,13 +96,13 @@ def test_preview_gains_decay(dt):
     # The tail decays like the slowest closed-loop mode: |Gd(N_L)| is 0.8 % of |Gd(1)| at 1.6 s.
     np.testing.assert_allclose(pc.Gd[-1] / pc.Gd[-2], np.exp(-np.sqrt(G / Z_C) * dt), rtol=1e-5)
     assert abs(pc.Gd[-1]) < 1e-2 * abs(pc.Gd[0])
-    longer = PreviewController(com_height=Z_C, dt=dt, preview_time=2.5)
+    longer = PreviewController(com_height=Z_C, T=dt, preview_time=2.5)
     assert abs(longer.Gd[-1]) < 1e-3 * abs(longer.Gd[0])
 
 
 def test_preview_gains_sum_to_state_gain_for_a_long_horizon():
     # Over an infinite horizon Σ Gd = -Gx[0]: a CoM at rest over a constant reference stays there.
-    pc = PreviewController(com_height=Z_C, dt=0.005, preview_time=6.0)
+    pc = PreviewController(com_height=Z_C, T=0.005, preview_time=6.0)
     assert abs(pc.Gx[0] + pc.Gd.sum()) < 1e-6 * pc.Gx[0]
 
 
@@ -120,7 +120,7 @@ def test_step_is_tracked_with_preview_and_no_steady_state_error():
     first_seen = k_step - pc.preview_steps
     assert np.all(result.com[:first_seen] == 0.0)
     # Preview effect: 0.3 s before the step the CoM has covered more than 10 % of it (17.7 %).
-    before = k_step - round(0.3 / pc.dt)
+    before = k_step - round(0.3 / pc.T)
     assert np.all(result.com[before] > 0.1 * step)
     assert np.all(result.com[k_step - 1] < step)
     # Zero steady-state error (integral action): 1 s after the step settled.
@@ -133,7 +133,7 @@ def test_step_is_tracked_with_preview_and_no_steady_state_error():
 def test_footstep_reference_is_tracked_within_millimetres(dt, bound):
     # Found: max |p - p_ref| = 2.9 mm (4 ms), 3.2 mm (5 ms), 4.0 mm (10 ms), at the ZMP transitions.
     ref = footstep_reference(dt)
-    result = PreviewController(com_height=Z_C, dt=dt).track(ref)
+    result = PreviewController(com_height=Z_C, T=dt).track(ref)
     error = np.abs(result.zmp - ref)
     assert error.max() < bound
     # At rest over the final ZMP after the 2 s hold (found 2e-5 m, 7e-5 m/s).
@@ -154,7 +154,7 @@ def test_cart_table_zmp_of_the_result_is_its_zmp():
 def test_longer_preview_reduces_tracking_error():
     ref = footstep_reference(0.005)
     errors = [
-        np.abs(PreviewController(com_height=Z_C, dt=0.005, preview_time=t).track(ref).zmp - ref).max()
+        np.abs(PreviewController(com_height=Z_C, T=0.005, preview_time=t).track(ref).zmp - ref).max()
         for t in (0.4, 0.8, 1.2, 1.6)
     ]  # found 52, 13, 4.3, 3.2 mm
     assert np.all(np.diff(errors) < 0.0)
@@ -198,7 +198,7 @@ def test_controller_is_frozen_and_gains_read_only():
     pc = PreviewController(com_height=1)
     assert isinstance(pc.com_height, float)
     with pytest.raises(dataclasses.FrozenInstanceError):
-        pc.dt = 0.01  # type: ignore[misc]
+        pc.T = 0.01  # type: ignore[misc]
     with pytest.raises(ValueError):
         pc.Gd[0] = 0.0
     assert pc == PreviewController(com_height=1.0)
@@ -210,8 +210,8 @@ def test_controller_is_frozen_and_gains_read_only():
         {"com_height": 0.0},
         {"com_height": -0.8},
         {"com_height": float("nan")},
-        {"com_height": Z_C, "dt": 0.0},
-        {"com_height": Z_C, "dt": float("inf")},
+        {"com_height": Z_C, "T": 0.0},
+        {"com_height": Z_C, "T": float("inf")},
         {"com_height": Z_C, "R": 0.0},
         {"com_height": Z_C, "Qe": 0.0},
         {"com_height": Z_C, "Qx": -1.0},

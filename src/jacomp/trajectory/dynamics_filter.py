@@ -63,7 +63,7 @@ def filter_com(
     realise: Callable[[NDArray[np.float64]], NDArray[np.float64]],
     iterations: int = DEFAULT_ITERATIONS,
 ) -> FilterResult:
-    """Up to ``iterations`` passes of the dynamics filter on a motion sampled every ``preview.dt``.
+    """Up to ``iterations`` passes of the dynamics filter on a motion sampled every ``preview.T``.
 
     ``zmp_ref`` (N, 2) m is the planned ZMP, ``com`` (N, 2) m the horizontal CoM planned for it and
     ``q`` (N, nq) the whole-body motion realising ``com``; ``realise(com)`` returns the motion
@@ -82,7 +82,7 @@ def filter_com(
             f"expected zmp_ref (N, 2), com (N, 2) and q (N, {robot.nq}) with the same N; got "
             f"{p_ref.shape}, {c.shape} and {q.shape}"
         )
-    T = preview.dt
+    T = preview.T
     p = multibody_zmp(robot, q, T)
     residuals = [zmp_residual(p, p_ref)]
     mean_square = float(np.mean(np.sum((p - p_ref) ** 2, axis=1)))

@@ -137,7 +137,7 @@ def generate_gait(
     com0 = robot.com(robot.q0)
     ground = min(robot.frame_placement(robot.q0, robot.frame(f"{s}_sole")).translation[2] for s in SIDES)
     height = float(com0[2] - ground)
-    controller = PreviewController(com_height=height, dt=T)
+    controller = PreviewController(com_height=height, T=T)
     # the walk starts at rest with the CoM over the ZMP reference (between the feet)
     preview = controller.track(samples.zmp, com0=samples.zmp[0])
     ik = WholeBodyIK(robot)

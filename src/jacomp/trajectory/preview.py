@@ -7,7 +7,7 @@ of an optimal controller for a discrete-time system subject to previewable deman
 Control 41(3), 1985, which Kajita's paper uses.
 
 Per horizontal axis the state is x = [c, ċ, c̈] (CoM position, velocity, acceleration), the input
-is the CoM jerk u, sampled every dt, and the output is the cart-table ZMP p = C x with
+is the CoM jerk u, sampled every T, and the output is the cart-table ZMP p = C x with
 C = [1, 0, -z_c/g]. Equations are named by what they are rather than by number.
 """
 
@@ -21,6 +21,7 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import as_vector, non_negative, positive
+from ..compensator import DEFAULT_T
 from ..errors import InvalidParameter, NonFiniteValue, ShapeMismatch
 
 __all__ = ["PreviewController", "PreviewResult", "cart_table_zmp"]
@@ -66,13 +67,13 @@ class PreviewController:
 
     with the gains that minimise Σ Qe e² + Δxᵀ Qx Δx + R Δu² on Katayama's augmented system
     [e(k); Δx(k)] (Δ: difference between successive samples).
-    ``com_height`` z_c in m, ``dt`` sample period in s (jacomp's 4 ms by default), ``preview_time``
-    in s (N_L = round(preview_time / dt) samples), ``gravity`` in m/s². ``Qx`` weights the
+    ``com_height`` z_c in m, ``T`` sample period in s (jacomp's 4 ms by default), ``preview_time``
+    in s (N_L = round(preview_time / T) samples), ``gravity`` in m/s². ``Qx`` weights the
     incremental state as Qx·I₃. Defaults are the paper's (1.6 s, Qe = 1, Qx = 0, R = 1e-6).
     """
 
     com_height: float
-    dt: float = 0.004
+    T: float = DEFAULT_T
     preview_time: float = 1.6
     Qe: float = 1.0
     Qx: float = 0.0
@@ -94,20 +95,20 @@ class PreviewController:
 
     def __post_init__(self) -> None:
         z_c = positive(self.com_height, "com_height")
-        dt = positive(self.dt, "dt")
+        T = positive(self.T, "T")
         preview_time = positive(self.preview_time, "preview_time")
         Qe = positive(self.Qe, "Qe")
         Qx = non_negative(self.Qx, "Qx")
         R = positive(self.R, "R")
         g = positive(self.gravity, "gravity")
-        steps = round(preview_time / dt)
+        steps = round(preview_time / T)
         if steps < 1:
             raise InvalidParameter(
-                f"preview_time must be at least one sample period dt = {dt} s, got {preview_time} s"
+                f"preview_time must be at least one sample period T = {T} s, got {preview_time} s"
             )
         for name, value in (
             ("com_height", z_c),
-            ("dt", dt),
+            ("T", T),
             ("preview_time", preview_time),
             ("Qe", Qe),
             ("Qx", Qx),
@@ -116,8 +117,8 @@ class PreviewController:
         ):
             object.__setattr__(self, name, value)
 
-        A = np.array([[1.0, dt, dt**2 / 2.0], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
-        B = np.array([dt**3 / 6.0, dt**2 / 2.0, dt])
+        A = np.array([[1.0, T, T**2 / 2.0], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
+        B = np.array([T**3 / 6.0, T**2 / 2.0, T])
         C = np.array([1.0, 0.0, -z_c / g])
         Gi, Gx, Gd = _preview_gains(A, B, C, Qe=Qe, Qx=Qx, R=R, steps=steps)
         for name, array in (("A", A), ("B", B), ("C", C), ("Gi", Gi), ("Gx", Gx), ("Gd", Gd)):
@@ -131,7 +132,7 @@ class PreviewController:
         return int(self.Gd.shape[0])
 
     def track(self, zmp_ref: ArrayLike, *, com0: ArrayLike | None = None) -> PreviewResult:
-        """CoM trajectory whose cart-table ZMP follows ``zmp_ref`` (m), sampled every ``dt``.
+        """CoM trajectory whose cart-table ZMP follows ``zmp_ref`` (m), sampled every ``T``.
 
         ``zmp_ref`` is (N, 2) for the x and y axes, or (N,) for one axis (results are then
         (N, 1)); past its end the last value is held for the preview. ``com0`` is the initial CoM
