@@ -92,6 +92,12 @@ def test_pd_torque_law(scara):
         JointPD(scara, compensation="full")
 
 
+def test_a_run_shorter_than_one_sample_is_refused(scara):
+    comp = jc.Compensator(scara, [jc.FrameTask(scara, "foot", axes="xy")], T=1.0)
+    with pytest.raises(jc.InvalidParameter, match="holds no sample"):
+        simulate(MujocoPlant(scara), JointPD(scara), comp, q_t=scara.q0, duration=0.02)
+
+
 def test_simulate_checks_the_period(scara):
     plant = MujocoPlant(scara, timestep=0.003)
     comp = jc.Compensator(scara, [jc.FrameTask(scara, "foot", axes="xy")])

@@ -227,6 +227,8 @@ def simulate(
             f"the sample period T = {T} s must be a multiple of the plant timestep {plant.timestep} s"
         )
     n_samples = round(positive(duration, "duration") / T)
+    if n_samples < 1:
+        raise InvalidParameter(f"duration {duration} s holds no sample of period T = {T} s: give at least T")
     if walker is not None and len(walker.plan) < n_samples:
         raise InvalidParameter(
             f"the walker's plan has {len(walker.plan)} samples, the run {n_samples}: "
