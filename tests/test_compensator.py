@@ -179,3 +179,46 @@ def test_limiter_gains_are_checked(scara):
         jc.Compensator(
             scara, [jc.FrameTask(scara, "foot", axes="xy")], limiter=LyapunovLimiter([1.0, 2.0, 3.0], 1.0)
         )
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [("T", "fast"), ("T", 1j), ("T", np.complex128(0.004 + 1j)), ("T", 1e300), ("posture_gain", 1e300)],
+)
+def test_periods_and_gains_are_real_numbers_within_bounds(scara, option, value):
+    with pytest.raises(jc.InvalidParameter, match=option):
+        _foot_compensator(scara, **{option: value})
+
+
+@pytest.mark.parametrize("which", ["q_t", "v_t", "q_a", "v_a"])
+def test_absurd_inputs_are_refused_before_they_reach_q_d(scara, which):
+    comp = _foot_compensator(scara)
+    comp.step(q_t=scara.q0, v_t=np.zeros(4), q_a=scara.q0, v_a=np.zeros(4))
+    before = comp.dq
+    inputs = {"q_t": scara.q0.copy(), "v_t": np.zeros(4), "q_a": scara.q0.copy(), "v_a": np.zeros(4)}
+    inputs[which][:] = 1e308
+    refused = jc.JointLimitExceeded if which == "q_t" else jc.InvalidParameter  # q_t: names the joint
+    with pytest.raises(refused, match="reference position" if which == "q_t" else which):
+        comp.step(**inputs)
+    np.testing.assert_array_equal(comp.dq, before)
+    with pytest.raises(jc.InvalidParameter, match="dq"):
+        comp.reset(np.full(4, 1e308))
+    inputs[which] = ["a"] * 4
+    with pytest.raises(jc.ShapeMismatch, match=which):
+        comp.step(**inputs)
+
+
+def test_a_base_quaternion_of_the_wrong_norm_is_refused(talos):
+    com = jc.ComTask(talos, axes="xy", gain_p=5.0, gain_d=0.0)
+    comp = jc.Compensator(talos, [com], support="left_sole_link")
+    q_a = talos.q0.copy()
+    q_a[3:7] = 0.0
+    with pytest.raises(jc.InvalidParameter, match="quaternion"):
+        comp.step(q_t=talos.joints(talos.q0), v_t=np.zeros(talos.n_joints), q_a=q_a, v_a=np.zeros(talos.nv))
+    np.testing.assert_array_equal(comp.dq, np.zeros(talos.n_joints))
+
+
+def test_limits_of_another_robot_are_refused(scara, talos):
+    com = jc.ComTask(talos, axes="xy")
+    with pytest.raises(jc.InvalidParameter, match=r"limits.*scara4"):
+        jc.Compensator(talos, [com], support="left_sole_link", limits=jc.JointLimits(scara))

@@ -80,3 +80,30 @@ def test_invalid_parameters():
         jc.PseudoInverse(max_condition=0.0)
     with pytest.raises(jc.ShapeMismatch, match="1 <= m <= n"):
         jc.pseudoinverse(np.ones((3, 2)))
+
+
+@pytest.mark.parametrize(
+    ("jacobian", "message"),
+    [
+        (np.eye(2, 4) * (1 + 1j), "complex"),
+        (np.eye(2, 4) * 1e200, "too large"),
+        (np.full((2, 4), np.nan), "NaN"),
+    ],
+)
+def test_bad_jacobians_name_the_problem(jacobian, message):
+    with pytest.raises(jc.JacompError, match=message):
+        jc.sr_inverse(jacobian)
+    if not np.iscomplexobj(jacobian):
+        with pytest.raises(jc.JacompError, match=message):
+            jc.SRInverse().solve(jacobian, np.ones(2))
+
+
+def test_bad_right_hand_sides_and_weightings_are_refused():
+    eye = np.eye(2, 4)
+    with pytest.raises(jc.NonFiniteValue, match="rhs"):
+        jc.SRInverse().solve(eye, np.array([np.nan, 1.0]))
+    with pytest.raises(jc.ShapeMismatch, match="rhs"):
+        jc.SRInverse().solve(eye, np.ones(3))
+    for k in ("x", 1e300):
+        with pytest.raises(jc.InvalidParameter, match="k"):
+            jc.sr_inverse(eye, k=k)

@@ -89,3 +89,23 @@ def test_reference_beyond_a_limit_and_absurd_inputs_are_refused(biped):
     np.testing.assert_array_equal(compensator.dq, zeros)
     with pytest.raises(jc.InvalidParameter, match="scale, raise"):
         jc.JointLimits(biped, policy="clip")
+
+
+def test_apply_and_check_reference_validate_their_inputs(scara):
+    limits = jc.JointLimits(scara)
+    z4 = np.zeros(4)
+    with pytest.raises(jc.NonFiniteValue, match="qdot_c"):
+        limits.apply(q_t=scara.q0, v_t=z4, dq=z4, qdot_c=np.array([np.nan, 0, 0, 0]), T=0.004)
+    for size in (1, 3):
+        with pytest.raises(jc.ShapeMismatch, match="qdot_c"):
+            limits.apply(q_t=scara.q0, v_t=z4, dq=z4, qdot_c=np.ones(size), T=0.004)
+    with pytest.raises(jc.NonFiniteValue, match="q_t"):
+        limits.check_reference(np.full(4, np.nan))
+
+
+def test_limits_with_lower_above_upper_are_refused(scara):
+    model = scara.model.copy()
+    model.lowerPositionLimit[1], model.upperPositionLimit[1] = 1.0, -1.0
+    robot = jc.Robot(name="inverted", model=model, urdf_xml=scara.urdf_xml, floating_base=False, q0=scara.q0)
+    with pytest.raises(jc.InvalidParameter, match="lower > upper"):
+        jc.JointLimits(robot)

@@ -187,3 +187,16 @@ def test_stack_buffers_and_task_velocities_are_read_only(scara):
     stack.update(scara.q0, np.zeros(4))
     assert stack.rhs[2] == 0.3  # the stack's writer reads the constraint's c in place
     np.testing.assert_array_equal(stack.state.q, scara.q0)
+@pytest.mark.parametrize(
+    ("option", "value"), [("gain_p", "fast"), ("gain_p", 1 + 1j), ("gain_p", 1e300), ("gain_d", 1e300)]
+)
+def test_gains_are_real_numbers_within_bounds(scara, option, value):
+    with pytest.raises(jc.InvalidGain, match=option):
+        jc.FrameTask(scara, "foot", axes="xy", **{option: value})
+
+
+@pytest.mark.parametrize("value", [1e300, 1e308])
+def test_an_absurd_target_is_refused(scara, value):
+    task = jc.FrameTask(scara, "foot", axes="xy")
+    with pytest.raises(jc.InvalidParameter, match="target"):
+        task.set_target([value, 0.0])

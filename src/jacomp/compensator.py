@@ -10,8 +10,16 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import as_vector, non_negative, positive
-from .errors import JacompError, NonFiniteValue, ShapeMismatch
+from ._validation import (
+    MAX_GAIN_D,
+    MAX_MAGNITUDE,
+    MAX_PERIOD,
+    as_vector,
+    check_finite,
+    non_negative,
+    positive,
+)
+from .errors import InvalidParameter, JacompError, NonFiniteValue, ShapeMismatch
 from .inverses import Inverse, SRInverse
 from .limiter import LyapunovLimiter
 from .limits import JointLimits
@@ -26,6 +34,10 @@ DEFAULT_T = 0.004
 """Sample period T of the compensation loop in seconds: the paper's 4 ms (Sec. IV-A)."""
 
 _INPUT_NAMES = ("q_t", "v_t", "q_a", "v_a")
+
+QUATERNION_TOLERANCE = 1e-3
+"""How far from 1 the norm of a measured base quaternion may be: an estimator's rounding, not a
+zero or unnormalised quaternion, which would be a rotation of another size."""
 
 
 class Correction(NamedTuple):
@@ -82,9 +94,10 @@ class Compensator:
         posture_gain: float = 0.0,
         limits: JointLimits | None = None,
     ) -> None:
-        self.T = positive(T, "T (sample period, s)")
-        self.posture_gain = non_negative(posture_gain, "posture_gain (1/s)")
+        self.T = positive(T, "T (sample period, s)", high=MAX_PERIOD)
+        self.posture_gain = non_negative(posture_gain, "posture_gain (1/s)", high=MAX_GAIN_D)
         self.limits = JointLimits(robot) if limits is None else limits
+        self.limits.check_robot(robot)
         self.robot = robot
         self.stack = TaskStack(robot, tasks, constraints, support=support)
         self.inverse: Inverse = SRInverse() if inverse is None else inverse
@@ -137,7 +150,7 @@ class Compensator:
 
     def reset(self, dq: ArrayLike | None = None) -> None:
         """Restart: Δq := 0 (or ``dq``); tasks without a user target capture it again."""
-        new_dq = np.zeros(self._n) if dq is None else as_vector(dq, self._n, "dq")
+        new_dq = np.zeros(self._n) if dq is None else as_vector(dq, self._n, "dq", bound=MAX_MAGNITUDE)
         self.stack.release_targets()
         self._dq = new_dq
 
@@ -150,13 +163,23 @@ class Compensator:
         for name, value in zip(_INPUT_NAMES, (q_t, v_t, q_a, v_a)):
             if np.iscomplexobj(value):
                 raise NonFiniteValue(f"{name}: complex values are not configurations or velocities")
-        q_t, v_t = np.asarray(q_t, dtype=np.float64), np.asarray(v_t, dtype=np.float64)
-        q_a, v_a = np.asarray(q_a, dtype=np.float64), np.asarray(v_a, dtype=np.float64)
+        try:
+            q_t, v_t = np.asarray(q_t, dtype=np.float64), np.asarray(v_t, dtype=np.float64)
+            q_a, v_a = np.asarray(q_a, dtype=np.float64), np.asarray(v_a, dtype=np.float64)
+        except (TypeError, ValueError):
+            self._raise_not_numbers(q_t, v_t, q_a, v_a)
         if (q_t.shape, v_t.shape, q_a.shape, v_a.shape) != self._input_shapes:  # one test for all
             self._raise_shape_mismatch(q_t, v_t, q_a, v_a)
         self._q_t[...], self._v_t[...], self._q_a[...], self._v_a[...] = q_t, v_t, q_a, v_a
-        if not _all_finite(self._inputs):  # one test for all the inputs, in one buffer
-            self._raise_non_finite()
+        if not _all_bounded(self._inputs):  # one test for all the inputs, in one buffer
+            self._raise_out_of_range()
+        if self.robot.floating_base:
+            norm = math.sqrt(self._q_a[3:7].dot(self._q_a[3:7]))
+            if abs(norm - 1.0) > QUATERNION_TOLERANCE:
+                raise InvalidParameter(
+                    f"q_a: the base quaternion (qx qy qz qw) = {self._q_a[3:7].tolist()} has norm "
+                    f"{norm:.6g}, not 1 within {QUATERNION_TOLERANCE:g}; Δq unchanged"
+                )
         self.limits.check_reference(self._q_t)
         stack = self.stack
         capturing = not stack.targets_ready
@@ -218,12 +241,36 @@ class Compensator:
             if array.shape != out.shape:
                 raise ShapeMismatch(f"{name}: expected {out.size} values, got shape {array.shape}")
 
+    def _raise_not_numbers(self, *inputs: ArrayLike) -> None:
+        for name, value in zip(_INPUT_NAMES, inputs):
+            try:
+                np.asarray(value, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ShapeMismatch(f"{name}: expected a vector of numbers, got {value!r}") from None
+
+    def _raise_out_of_range(self) -> None:
+        for name, array in zip(_INPUT_NAMES, self._input_buffers):
+            check_finite(array, name)  # NaN, Inf: names the input and the index
+        self.limits.check_reference(self._q_t)  # a q_t beyond a limit names the joint
+        for name, array in zip(_INPUT_NAMES, self._input_buffers):
+            check_finite(array, name, bound=MAX_MAGNITUDE)
+        raise NonFiniteValue("the inputs overflow to a non-finite value; Δq unchanged")
+
     def _raise_non_finite(self) -> None:
         for name, array in zip(_INPUT_NAMES, self._input_buffers):
             bad = np.flatnonzero(~np.isfinite(array))
             if bad.size:
                 raise NonFiniteValue(f"{name}: NaN or Inf at index {bad.tolist()}; Δq unchanged")
         raise NonFiniteValue("the inputs or the correction overflow to a non-finite value; Δq unchanged")
+
+
+def _all_bounded(array: NDArray[np.float64]) -> bool:
+    """Every |x_i| <= MAX_MAGNITUDE (so finite): x·x <= MAX² proves it in one BLAS call; when
+    it does not, each entry decides."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        if array.dot(array) <= MAX_MAGNITUDE * MAX_MAGNITUDE:
+            return True
+        return bool((np.abs(array) <= MAX_MAGNITUDE).all())
 
 
 def _all_finite(array: NDArray[np.float64]) -> bool:

@@ -16,8 +16,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import blas, lapack
 
-from ._validation import non_negative, positive
-from .errors import NonFiniteValue, ShapeMismatch, SingularJacobian
+from ._validation import MAX_K, non_negative, positive
+from .errors import JacompError, NonFiniteValue, ShapeMismatch, SingularJacobian
 
 __all__ = [
     "DEFAULT_K",
@@ -84,12 +84,54 @@ def _factor(
 
 
 def _check_matrix(jacobian: ArrayLike) -> NDArray[np.float64]:
-    jacobian = np.asarray(jacobian, dtype=np.float64)
+    if np.iscomplexobj(jacobian):
+        raise ShapeMismatch("the Jacobian has complex entries: expected a real matrix (m, n)")
+    try:
+        jacobian = np.asarray(jacobian, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ShapeMismatch(f"expected a Jacobian of numbers (m, n), got {jacobian!r}") from None
     if jacobian.ndim != 2 or jacobian.shape[0] == 0 or jacobian.shape[0] > jacobian.shape[1]:
         raise ShapeMismatch(f"expected a Jacobian of shape (m, n) with 1 <= m <= n, got {jacobian.shape}")
     if not np.isfinite(jacobian).all():
         raise NonFiniteValue("the Jacobian has NaN or Inf entries")
+    largest = float(np.max(np.abs(jacobian)))
+    with np.errstate(over="ignore"):
+        if not math.isfinite(largest * largest * jacobian.shape[1]):
+            raise NonFiniteValue(
+                f"the Jacobian's entries are too large (largest {largest:.3g}): J J^T overflows to a "
+                f"non-finite value"
+            )
     return jacobian
+
+
+def _check_rhs(jacobian: NDArray[np.float64], rhs: ArrayLike) -> NDArray[np.float64]:
+    """The right-hand side as a finite vector (m,): checked in one comparison and one dot
+    product when it already is one (the compensator's hot path)."""
+    m = jacobian.shape[0] if getattr(jacobian, "ndim", 0) == 2 else -1
+    if type(rhs) is np.ndarray and rhs.dtype == np.float64 and rhs.shape == (m,):
+        if math.isfinite(rhs.dot(rhs)):
+            return rhs
+    if np.iscomplexobj(rhs):
+        raise ShapeMismatch("rhs: expected real numbers, got complex values")
+    try:
+        array = np.asarray(rhs, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ShapeMismatch(f"rhs: expected a vector of {m} numbers, got {rhs!r}") from None
+    if array.shape != (m,):
+        raise ShapeMismatch(f"rhs: expected shape ({m},) for a Jacobian of {m} rows, got shape {array.shape}")
+    if not np.isfinite(array).all():
+        raise NonFiniteValue(f"rhs: NaN or Inf at index {np.flatnonzero(~np.isfinite(array)).tolist()}")
+    return array
+
+
+def _singular(jacobian: NDArray[np.float64], condition: float, limit: float) -> JacompError:
+    """The error for a failed factorisation: bad entries of J when that is the cause, else
+    `SingularJacobian`."""
+    try:
+        _check_matrix(jacobian)
+    except JacompError as exc:
+        return exc
+    return SingularJacobian(condition, limit)
 
 
 @dataclass(frozen=True)
@@ -103,9 +145,10 @@ class PseudoInverse:
 
     def solve(self, jacobian: NDArray[np.float64], rhs: NDArray[np.float64]) -> InverseSolution:
         """q̇ = J^# rhs (n,) for J (m, n), rhs (m,), with J^# the pseudoinverse of eq. (2)."""
+        rhs = _check_rhs(jacobian, rhs)
         y, condition = _factor(jacobian, 0.0, rhs)
         if condition > self.max_condition:
-            raise SingularJacobian(condition, self.max_condition)
+            raise _singular(jacobian, condition, self.max_condition)
         return InverseSolution(y.dot(jacobian), condition, 0.0)  # y^T J = (J^T y)^T
 
     def matrix(self, jacobian: ArrayLike) -> NDArray[np.float64]:
@@ -127,13 +170,14 @@ class SRInverse:
     k: float = DEFAULT_K
 
     def __post_init__(self) -> None:
-        non_negative(self.k, "k (SR-inverse weighting)")
+        non_negative(self.k, "k (SR-inverse weighting)", high=MAX_K)
 
     def solve(self, jacobian: NDArray[np.float64], rhs: NDArray[np.float64]) -> InverseSolution:
         """q̇ = J^* rhs (n,) for J (m, n), rhs (m,), with J^* the SR-inverse of eq. (16)."""
+        rhs = _check_rhs(jacobian, rhs)
         y, condition = _factor(jacobian, self.k, rhs)
         if math.isinf(condition):
-            raise SingularJacobian(condition, math.inf)
+            raise _singular(jacobian, condition, math.inf)
         return InverseSolution(y.dot(jacobian), condition, self.k)  # y^T J = (J^T y)^T
 
     def matrix(self, jacobian: ArrayLike) -> NDArray[np.float64]:

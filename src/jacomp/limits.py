@@ -15,11 +15,13 @@ leave them raises `JointLimitExceeded`, and nothing changes.
 
 from __future__ import annotations
 
+import math
 from typing import Literal, NamedTuple, get_args
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ._validation import as_vector
 from .errors import InvalidParameter, JointLimitExceeded
 from .models.robot import Robot
 
@@ -65,12 +67,28 @@ class JointLimits:
             model.lowerPositionLimit[robot.idx_q].copy(),
             model.upperPositionLimit[robot.idx_q].copy(),
         )
+        inverted = lower > upper
+        if inverted.any():
+            bad = [f"{robot.joint_names[j]} ({lower[j]:g} > {upper[j]:g})" for j in np.flatnonzero(inverted)]
+            raise InvalidParameter(
+                f"{robot.name}: joint limits with lower > upper: {', '.join(bad)}; fix the URDF's <limit>"
+            )
         free = ~(lower < upper)
         lower[free], upper[free] = -np.inf, np.inf
         velocity = model.velocityLimit[robot.idx_v].copy()
         velocity[~(velocity > 0)] = np.inf
         self.lower, self.upper, self.velocity = lower, upper, velocity
         self.joint_names = robot.joint_names
+        self.robot_name = robot.name
+
+    def check_robot(self, robot: Robot) -> None:
+        """`InvalidParameter` unless these are the limits of ``robot`` (same name and joints)."""
+        if self.robot_name != robot.name or tuple(self.joint_names) != tuple(robot.joint_names):
+            raise InvalidParameter(
+                f"limits: these are the joint limits of {self.robot_name} ({len(self.joint_names)} "
+                f"joints), not of {robot.name} ({robot.n_joints} joints); build them with "
+                f"JointLimits({robot.name})"
+            )
 
     @classmethod
     def unbounded(cls, robot: Robot) -> JointLimits:
@@ -82,6 +100,7 @@ class JointLimits:
 
     def check_reference(self, q_t: NDArray[np.float64]) -> None:
         """`JointLimitExceeded` if the precalculated q_t (n,) itself is beyond a position limit."""
+        q_t = self._joint_vector(q_t, "q_t")
         outside = (q_t < self.lower - REFERENCE_TOLERANCE) | (q_t > self.upper + REFERENCE_TOLERANCE)
         if outside.any():
             j = int(np.flatnonzero(outside)[0])
@@ -111,6 +130,8 @@ class JointLimits:
         T: float,
     ) -> Limited:
         """The command for the correction ``qdot_c`` added to Δq (``dq``, before this sample)."""
+        q_t, v_t = self._joint_vector(q_t, "q_t"), self._joint_vector(v_t, "v_t")
+        dq, qdot_c = self._joint_vector(dq, "dq"), self._joint_vector(qdot_c, "qdot_c")
         step = qdot_c * T
         moved = step + dq
         q_d = q_t + moved
@@ -136,6 +157,16 @@ class JointLimits:
         q_d = np.clip(base + T * qdot_c, self.lower, self.upper)  # clips only what s = 0 cannot fix
         v_d = np.clip(v_t + qdot_c, -self.velocity, self.velocity)
         return Limited(qdot_c, q_d - q_t, q_d, v_d, scale)
+
+    def _joint_vector(self, value: NDArray[np.float64], name: str) -> NDArray[np.float64]:
+        """``value`` itself when it is a finite float vector (n,) (the compensator's hot path),
+        else a checked copy: `ShapeMismatch` or `NonFiniteValue` naming ``name``."""
+        n = len(self.joint_names)
+        if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,):
+            with np.errstate(over="ignore", invalid="ignore"):
+                if math.isfinite(value.dot(value)) or np.isfinite(value).all():
+                    return value
+        return as_vector(value, n, name)
 
     def _raise(self, q_d: NDArray[np.float64], v_d: NDArray[np.float64]) -> None:
         for j, name in enumerate(self.joint_names):

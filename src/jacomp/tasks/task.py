@@ -10,7 +10,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import as_gain, as_vector
+from .._validation import MAX_GAIN_D, MAX_GAIN_P, MAX_MAGNITUDE, as_gain, as_vector
 from ..models.robot import Robot
 from ..state import Kinematics
 
@@ -56,8 +56,8 @@ class Task(ABC):
         self.rows = np.array(rows, dtype=np.intp)
         self._row_index = row_index(rows)
         self.labels = labels
-        self.gain_p = as_gain(gain_p, self.dim, f"{name}: gain_p (Gamma_P)")
-        self.gain_d = as_gain(gain_d, self.dim, f"{name}: gain_d (Gamma_D)", allow_zero=True)
+        self.gain_p = as_gain(gain_p, self.dim, f"{name}: gain_p (Gamma_P)", high=MAX_GAIN_P)
+        self.gain_d = as_gain(gain_d, self.dim, f"{name}: gain_d (Gamma_D)", allow_zero=True, high=MAX_GAIN_D)
         self.gain_p.flags.writeable = False
         self.gain_d.flags.writeable = False
         self._x_d = np.zeros(self.full_dim)  # all coordinates of x_d
@@ -91,11 +91,11 @@ class Task(ABC):
 
     def set_target(self, x_d: ArrayLike, xdot_d: ArrayLike | None = None) -> None:
         """Set x_d (m,) and optionally ẋ_d (m,) in the selected axes, world frame, metres."""
-        x_sel = as_vector(x_d, self.dim, f"{self.name}: target")
+        x_sel = as_vector(x_d, self.dim, f"{self.name}: target", bound=MAX_MAGNITUDE)
         xdot = (
             np.zeros(self.dim)
             if xdot_d is None
-            else as_vector(xdot_d, self.dim, f"{self.name}: target velocity")
+            else as_vector(xdot_d, self.dim, f"{self.name}: target velocity", bound=MAX_MAGNITUDE)
         )
         if not self.has_target:
             self._x_d[...] = 0.0
