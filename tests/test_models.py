@@ -159,3 +159,78 @@ def test_duplicate_names_and_a_name_shared_by_a_link_and_a_joint():
     robot = load_urdf_string(_two_links(UNIT, joint_name="b"))
     with pytest.raises(jc.RobotModelError, match=r"'b' is shared by 2 frames: 'b' \(joint\), 'b' \(body\)"):
         jc.FrameTask(robot, "b")
+
+
+@pytest.mark.parametrize(
+    ("joint", "message"),
+    [
+        ('<axis xyz="0 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>', "zero axis"),
+        ('<axis xyz="0 0 1"/><limit lower="1" upper="-1" effort="1" velocity="1"/>', "lower 1 > upper -1"),
+    ],
+)
+def test_impossible_joints_are_refused(joint, message):
+    text = _two_links(UNIT).replace(
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/>', joint
+    )
+    with pytest.raises(jc.RobotModelError, match=message):
+        load_urdf_string(text)
+
+
+def test_a_mass_beyond_any_robot_and_a_loop_are_refused():
+    with pytest.raises(jc.RobotModelError, match=r"mass of 1e\+300 kg"):
+        load_urdf_string(_two_links(_inertial("1e300")))
+    loop = _two_links(UNIT).replace(
+        "</robot>",
+        '<joint name="back" type="fixed"><parent link="b"/><child link="a"/></joint></robot>',
+    )
+    with pytest.raises(jc.RobotModelError, match="loop"):
+        load_urdf_string(loop)
+
+
+def test_urdfdoms_own_reason_is_in_the_message(capfd):
+    text = _two_links(UNIT).replace('<child link="b"/>', '<child link="nowhere"/>')
+    with pytest.raises(jc.RobotModelError, match="nowhere"):
+        load_urdf_string(text)
+    assert "nowhere" not in capfd.readouterr().err  # said once, in the message
+
+
+def _description(tmp_path, extra: str, *, posture: str = "") -> Path:
+    from jacomp.models.description import _data_dir
+
+    urdf = _data_dir() / "scara4.urdf"
+    path = tmp_path / "robot.toml"
+    path.write_text(f'name = "s"\nurdf = "{urdf}"\n{extra}\n{posture}')
+    return path
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        ("floating_base = 'no'", "floating_base must be true or false"),
+        ("frames = 3", "frames must be a table"),
+        ("extra_frames = 3", "extra_frames must be a table"),
+        ("[control]\nK_P = true\nK_D = 1.0", r"\[control\] needs K_P"),
+        ("[mounts]\nvertical = [1.0, 'a', 0.0]", "a mount is"),
+    ],
+)
+def test_description_values_are_typed(tmp_path, extra, message):
+    with pytest.raises(jc.RobotModelError, match=message):
+        jc.load_robot(_description(tmp_path, extra), mount="vertical" if "mounts" in extra else None)
+
+
+@pytest.mark.parametrize(("angle", "message"), [("'up'", "finite angle"), ("100.0", "beyond its limit")])
+def test_posture_angles_are_numbers_within_the_limits(tmp_path, angle, message):
+    path = _description(tmp_path, "", posture=f"[posture.joints]\nstance_hip = {angle}")
+    with pytest.raises(jc.RobotModelError, match=message):
+        jc.load_robot(path)
+
+
+def test_a_malformed_srdf_and_a_binary_description_name_their_file(tmp_path):
+    srdf = tmp_path / "junk.srdf"
+    srdf.write_text("<robot")
+    with pytest.raises(jc.RobotModelError, match=r"junk\.srdf"):
+        jc.load_robot(_description(tmp_path, "", posture=f'[posture]\nsrdf = "{srdf}"\nname = "x"'))
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(b"\x80\x81\x82")
+    with pytest.raises(jc.RobotModelError, match=r"binary\.toml"):
+        jc.load_robot(binary)

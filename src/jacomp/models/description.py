@@ -59,6 +59,9 @@ __all__ = ["builtin_robots", "load_robot"]
 
 _ERD_PREFIX = "example-robot-data:"
 
+POSTURE_TOLERANCE = 1e-6
+"""How far (rad, m) a posture angle may be beyond its joint's limit (rounding in the file)."""
+
 
 def _data_dir() -> Path:
     return Path(str(resources.files("jacomp.models") / "data"))
@@ -67,6 +70,49 @@ def _data_dir() -> Path:
 def builtin_robots() -> tuple[str, ...]:
     """Names of the robot descriptions shipped with jacomp."""
     return tuple(sorted(p.stem for p in _data_dir().glob("*.toml")))
+
+
+_TYPES = {
+    "name": (str, "a string"),
+    "urdf": (str, "a path (a string)"),
+    "floating_base": (bool, "true or false"),
+    "posture": (dict, "a table"),
+    "frames": (dict, "a table of role = frame name"),
+    "extra_frames": (dict, "a table of frames"),
+    "soles": (dict, "a table"),
+    "control": (dict, "a table"),
+    "walking": (dict, "a table"),
+    "mounts": (dict, "a table of name = [roll, pitch, yaw]"),
+}
+"""The type of each top-level key of a description, and how to say it."""
+
+
+def _check_types(desc: dict, path: Path) -> None:
+    """Every known key has its TOML type (``floating_base = 'no'`` is refused, not truthy)."""
+    for key, (kind, what) in _TYPES.items():
+        if key in desc and not isinstance(desc[key], kind):
+            raise RobotModelError(f"{path}: {key} must be {what}, got {desc[key]!r}")
+    for role, frame in desc.get("frames", {}).items():
+        if not isinstance(frame, str):
+            raise RobotModelError(f"{path}: [frames] {role} must be a frame name (a string), got {frame!r}")
+    for name, spec in desc.get("extra_frames", {}).items():
+        if not isinstance(spec, dict):
+            raise RobotModelError(
+                f"{path}: [extra_frames.{name}] must be a table with parent, xyz and optionally rpy, "
+                f"got {spec!r}"
+            )
+    posture = desc.get("posture", {})
+    for key in ("srdf", "name"):
+        if key in posture and not isinstance(posture[key], str):
+            raise RobotModelError(f"{path}: [posture] {key} must be a string, got {posture[key]!r}")
+    joints = posture.get("joints", {})
+    if not isinstance(joints, dict):
+        raise RobotModelError(f"{path}: [posture.joints] must be a table of joint = angle, got {joints!r}")
+    for joint, angle in joints.items():
+        if isinstance(angle, bool) or not isinstance(angle, (int, float)) or not math.isfinite(angle):
+            raise RobotModelError(
+                f"{path}: [posture.joints] {joint} must be a finite angle in rad (or m), got {angle!r}"
+            )
 
 
 def _resolve(reference: str, base_dir: Path) -> Path:
@@ -81,7 +127,10 @@ def _resolve(reference: str, base_dir: Path) -> Path:
 
 def _mounted(xml: str, rpy: list[float], where: str) -> str:
     """Rotate the base of a fixed-base URDF: compose ``rpy`` into the joints on its root link."""
-    if len(rpy) != 3 or not all(math.isfinite(float(a)) for a in rpy):
+    numbers = isinstance(rpy, list) and all(
+        isinstance(a, (int, float)) and not isinstance(a, bool) for a in rpy
+    )
+    if not numbers or len(rpy) != 3 or not all(math.isfinite(float(a)) for a in rpy):
         raise RobotModelError(f"{where}: a mount is [roll, pitch, yaw] in radians, got {rpy}")
     root = ET.fromstring(xml)
     children = {_link(j, "child") for j in root.iter("joint")}
@@ -109,6 +158,31 @@ def _link(joint: ET.Element, end: str) -> str | None:
     return element.get("link")
 
 
+def description_files(name: str | Path) -> list[Path]:
+    """The files a description file reads (the URDF, the SRDF), for a command that must not
+    write over them; [] for a built-in name or a description that does not parse (loading it
+    says why)."""
+    path = Path(name)
+    if path.suffix != ".toml" or not path.is_file():
+        return []
+    try:
+        desc = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return []
+    references = [
+        desc.get("urdf"),
+        desc.get("posture", {}).get("srdf") if isinstance(desc.get("posture"), dict) else None,
+    ]
+    files = []
+    for reference in references:
+        if isinstance(reference, str):
+            try:
+                files.append(_resolve(reference, path.parent))
+            except RobotModelError:
+                pass
+    return files
+
+
 def load_robot(name: str | Path, *, mount: str | None = None) -> Robot:
     """Load a robot from a description: a built-in name (see `builtin_robots`) or a TOML path.
 
@@ -123,18 +197,21 @@ def load_robot(name: str | Path, *, mount: str | None = None) -> Robot:
                 f"{', '.join(builtin_robots())}"
             )
     try:
-        desc = tomllib.loads(path.read_text())
+        desc = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise RobotModelError(f"{path}: malformed description: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise RobotModelError(f"{path}: not a TOML description (not UTF-8 text: {exc.reason})") from None
     for key in ("name", "urdf"):
         if key not in desc:
             raise RobotModelError(f"{path}: missing key {key!r}")
+    _check_types(desc, path)
     urdf = _resolve(desc["urdf"], path.parent)
     try:
         xml = urdf.read_text()
     except (OSError, UnicodeDecodeError) as exc:
         raise RobotModelError(f"cannot read URDF {urdf}: {exc}") from None
-    floating_base = bool(desc.get("floating_base", False))
+    floating_base = desc.get("floating_base", False)
     mounts = desc.get("mounts", {})
     if mount is not None:
         if mount not in mounts:
@@ -169,9 +246,10 @@ def _control(control: dict | None, path: Path) -> ControlDefaults | None:
     if control is None:
         return None
     try:
-        values = ControlDefaults(
-            float(control["K_P"]), float(control["K_D"]), float(control.get("armature", 0.0))
-        )
+        raw = (control["K_P"], control["K_D"], control.get("armature", 0.0))
+        if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in raw):
+            raise TypeError
+        values = ControlDefaults(*map(float, raw))
     except (KeyError, TypeError, ValueError):
         raise RobotModelError(f"{path}: [control] needs K_P and K_D (and optionally armature)") from None
     if not all(math.isfinite(v) for v in values) or values.K_P <= 0 or values.K_D <= 0 or values.armature < 0:
@@ -232,7 +310,10 @@ def _posture(robot: Robot, posture: dict, frames: dict, path: Path) -> np.ndarra
     model = robot.model
     if "srdf" in posture:
         srdf = _resolve(posture["srdf"], path.parent)
-        pin.loadReferenceConfigurations(model, str(srdf), False)
+        try:
+            pin.loadReferenceConfigurations(model, str(srdf), False)
+        except (RuntimeError, ValueError) as exc:
+            raise RobotModelError(f"{srdf}: not a valid SRDF: {exc}") from None
         wanted = posture.get("name", "")
         available = [entry.key() for entry in model.referenceConfigurations]
         if wanted not in available:
@@ -246,7 +327,13 @@ def _posture(robot: Robot, posture: dict, frames: dict, path: Path) -> np.ndarra
             raise RobotModelError(
                 f"{path}: posture names unknown joint {joint!r}; joints: {', '.join(robot.joint_names)}"
             )
-        q0[model.joints[model.getJointId(joint)].idx_q] = float(angle)
+        index = model.joints[model.getJointId(joint)].idx_q
+        lower, upper = model.lowerPositionLimit[index], model.upperPositionLimit[index]
+        if lower < upper and not lower - POSTURE_TOLERANCE <= angle <= upper + POSTURE_TOLERANCE:
+            raise RobotModelError(
+                f"{path}: [posture.joints] {joint} = {angle:g} is beyond its limit [{lower:g}, {upper:g}]"
+            )
+        q0[index] = float(angle)
     soles = [frames[role] for role in ("left_sole", "right_sole") if role in frames]
     if robot.floating_base and soles:
         q0[2] -= min(robot.frame_placement(q0, sole).translation[2] for sole in soles)

@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import math
+import os
+import sys
+import tempfile
 import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
@@ -193,6 +197,9 @@ def check_physics(root: ET.Element, where: str) -> None:
         repeated = sorted({n for n in names if names.count(n) > 1})
         if repeated:
             raise RobotModelError(f"{where}: {kind} names used twice: {', '.join(map(str, repeated))}")
+    _check_tree(root, where)
+    for joint in root.findall("joint"):
+        _check_joint(joint, where)
     rigidly_attached = {
         child.get("link")
         for joint in root.findall("joint")
@@ -212,6 +219,11 @@ def check_physics(root: ET.Element, where: str) -> None:
         )
         if mass < 0:
             raise RobotModelError(f"{where}: link {name!r} has a negative mass {mass}")
+        if mass > MAX_LINK_MASS:
+            raise RobotModelError(
+                f"{where}: link {name!r} has a mass of {mass:g} kg, more than {MAX_LINK_MASS:g} kg: "
+                f"a unit error? (URDF masses are in kg)"
+            )
         element = inertial.find("inertia")
         keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
         values = (
@@ -242,6 +254,93 @@ def check_physics(root: ET.Element, where: str) -> None:
             ModelWarning,
             stacklevel=3,
         )
+
+
+MAX_LINK_MASS = 1e5
+"""Heaviest link taken, kg: a hundred tonnes is no humanoid's part; beyond it a URDF's mass is a
+unit error or a typo (a mass of 1e300 kg makes every gain unstable instead of being refused)."""
+
+
+def _check_tree(root: ET.Element, where: str) -> None:
+    """One root link, every other link the child of exactly one joint, no loop."""
+    parent_of: dict[str, tuple[str, str]] = {}  # child link -> (joint, parent link)
+    for joint in root.findall("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is None or child is None:
+            continue  # urdfdom names what is missing
+        name, link = joint.get("name"), child.get("link")
+        if link in parent_of:
+            raise RobotModelError(
+                f"{where}: link {link!r} is the child of two joints, {parent_of[link][0]!r} and {name!r}"
+            )
+        parent_of[link] = (name, parent.get("link"))
+    for start in parent_of:
+        seen, link = [start], start
+        while link in parent_of:
+            link = parent_of[link][1]
+            if link == start:
+                joints = " -> ".join(parent_of[x][0] for x in seen)
+                raise RobotModelError(
+                    f"{where}: the joints {joints} make a loop through link {start!r}; a URDF is a tree "
+                    f"with one root link"
+                )
+            if link in seen:
+                break
+            seen.append(link)
+
+
+def _check_joint(joint: ET.Element, where: str) -> None:
+    """A moving joint's axis is a non-zero vector and its limit has lower <= upper."""
+    name, kind = joint.get("name"), joint.get("type")
+    if kind not in ("revolute", "continuous", "prismatic"):
+        return
+    axis = joint.find("axis")
+    if axis is not None:
+        text = axis.get("xyz", "1 0 0")
+        try:
+            values = [float(v) for v in text.split()]
+        except ValueError:
+            raise RobotModelError(f"{where}: joint {name!r} <axis xyz={text!r}> is not 3 numbers") from None
+        if len(values) != 3 or not all(map(math.isfinite, values)):
+            raise RobotModelError(f"{where}: joint {name!r} <axis xyz={text!r}> is not 3 finite numbers")
+        if math.hypot(*values) < 1e-9:
+            raise RobotModelError(f"{where}: joint {name!r} has a zero axis xyz={text!r}: it moves nothing")
+    limit = joint.find("limit")
+    if limit is not None and kind != "continuous":
+        lower = _number(limit, "lower", f"{where}: joint {name!r} <limit>")
+        upper = _number(limit, "upper", f"{where}: joint {name!r} <limit>")
+        if lower > upper:
+            raise RobotModelError(
+                f"{where}: joint {name!r} has a <limit> with lower {lower:g} > upper {upper:g}"
+            )
+
+
+@contextmanager
+def _c_stderr() -> Iterator[list[str]]:
+    """Capture what C++ libraries (urdfdom) print on file descriptor 2 during the block; the
+    lines are in the yielded list afterwards."""
+    lines: list[str] = []
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):  # no file descriptor 2 (an embedded interpreter)
+        yield lines
+        return
+    with tempfile.TemporaryFile() as capture:
+        os.dup2(capture.fileno(), 2)
+        try:
+            yield lines
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            capture.seek(0)
+            lines.extend(capture.read().decode("utf-8", "replace").splitlines())
+
+
+def _urdfdom_reason(lines: list[str]) -> str:
+    """urdfdom's own reason from its stderr (its ``Error:`` lines, not the source locations)."""
+    errors = [line.split("Error:", 1)[1].strip() for line in lines if "Error:" in line]
+    return "; ".join(e for e in errors if e)
 
 
 def _number(element: ET.Element, attribute: str, where: str) -> float:
@@ -277,12 +376,20 @@ def load_urdf_string(
         raise RobotModelError(f"{where}: not a URDF (root element <{root.tag}>, expected <robot>)")
     check_physics(root, where)
     try:
-        if floating_base:
-            model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
-        else:
-            model = pin.buildModelFromXML(xml)
+        with _c_stderr() as printed:
+            if floating_base:
+                model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
+            else:
+                model = pin.buildModelFromXML(xml)
     except (ValueError, RuntimeError) as exc:
-        raise RobotModelError(f"{where}: Pinocchio cannot build the model: {exc}") from None
+        reason = _urdfdom_reason(printed)
+        raise RobotModelError(
+            f"{where}: not a valid URDF: {reason}"
+            if reason
+            else f"{where}: Pinocchio cannot build the model: {exc}"
+        ) from None
+    if printed:  # what urdfdom said about a model it built is still said
+        print("\n".join(printed), file=sys.stderr)
     name = name or root.get("name") or "robot"
     model.name = name
     q0 = pin.neutral(model) if q0 is None else q0
