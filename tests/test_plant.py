@@ -125,3 +125,25 @@ def test_servo_gains_are_the_nominal_ones_times_the_gain_error(scara):
     K_P, K_D = plant.servo_gains
     np.testing.assert_allclose(K_P, 50.0)
     np.testing.assert_allclose(K_D, [0.5, 1.0, 1.5, 2.0])
+
+
+def test_a_trajectory_plays_at_its_own_period(scara):
+    from jacomp.sim.playback import play
+    from jacomp.trajectory.files import Trajectory
+
+    samples = 10
+    trajectory = Trajectory(
+        t=0.0025 * np.arange(samples), joint_names=scara.joint_names, q=np.tile(scara.q0, (samples, 1))
+    )
+    plant = MujocoPlant(scara, timestep=0.0005)
+    result = play(scara, trajectory, JointPD(scara), plant=plant)
+    assert len(result.log) == samples
+
+
+def test_a_log_with_nan_is_not_written(tmp_path):
+    from jacomp.sim.loop import write_columns
+
+    columns = {"t": np.array([0.0, 0.004]), "q1": np.array([0.1, np.nan]), "zmp_x": np.full(2, np.nan)}
+    with pytest.raises(jc.NonFiniteValue, match=r"q1 is nan at t = 0\.004 s"):
+        write_columns(tmp_path / "log.csv", columns)
+    assert not (tmp_path / "log.csv").exists()

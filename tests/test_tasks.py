@@ -187,6 +187,8 @@ def test_stack_buffers_and_task_velocities_are_read_only(scara):
     stack.update(scara.q0, np.zeros(4))
     assert stack.rhs[2] == 0.3  # the stack's writer reads the constraint's c in place
     np.testing.assert_array_equal(stack.state.q, scara.q0)
+
+
 @pytest.mark.parametrize(
     ("option", "value"), [("gain_p", "fast"), ("gain_p", 1 + 1j), ("gain_p", 1e300), ("gain_d", 1e300)]
 )

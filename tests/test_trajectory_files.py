@@ -1,5 +1,7 @@
+import io
 import re
 import warnings
+import zipfile
 
 import numpy as np
 import pinocchio as pin
@@ -64,7 +66,7 @@ def random_trajectory(rng, robot=None, *, n_samples=25, with_base=True):
         joint_names=names,
         q=q,
         base=base,
-        plan={"plan_com_x": rng.standard_normal(n_samples), "plan_support": np.arange(n_samples) % 3.0},
+        plan={"plan_com_x": rng.standard_normal(n_samples), "plan_support": np.arange(n_samples) % 2.0},
         metadata={
             "robot": "test",
             "period": "0.001",
@@ -748,3 +750,26 @@ def test_resample_keeps_discrete_plan_columns_discrete():
     coarse = Trajectory(t=t, joint_names=("j",), q=q, plan=plan).resample(0.006)
     assert set(np.unique(coarse.plan["plan_support"])) <= {0.0, 1.0}
     np.testing.assert_allclose(coarse.plan["plan_com_x"], [0.0, 1.5, 3.0, 4.5])
+
+
+def test_plan_codes_are_checked(tmp_path):
+    text = (
+        "t,"
+        + ",".join(SCARA_JOINTS)
+        + ",plan_support\n"
+        + "".join(f"{k * 0.004!r},0.1,0.2,0.3,0.0,{7 if k == 2 else 0}\n" for k in range(4))
+    )
+    error_at(write(tmp_path, text), line=4, column="plan_support", match="expected 0 \\(left\\) or 1")
+
+
+def test_an_npz_of_junk_or_with_a_huge_header_is_refused_before_reading(tmp_path):
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"\x80\x04junk" * 10)
+    message = error_at(junk, match="not a zip archive")
+    assert "pickle" not in message
+    huge = tmp_path / "huge.npz"
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": (10**12,)})
+    with zipfile.ZipFile(huge, "w") as archive:
+        archive.writestr("t.npy", header.getvalue())
+    error_at(huge, column="t", match="declares shape")

@@ -150,11 +150,27 @@ def _axes(name: str, values: NDArray[np.float64]) -> dict[str, NDArray[np.float6
 def write_columns(path: str | Path, columns: Mapping[str, NDArray[np.float64]]) -> Path:
     """Write named columns (N,) each as CSV with a header row, atomically."""
     path = Path(path)
+    names = list(columns)
+    matrix = np.column_stack(list(columns.values()))
+    state = [j for j, name in enumerate(names) if not name.startswith(_UNDEFINED_WITHOUT_CONTACT)]
+    if not np.isfinite(matrix[:, state]).all():  # a diverged run is said, not written as NaN
+        row, k = (int(i) for i in np.argwhere(~np.isfinite(matrix[:, state]))[0])
+        column = state[k]
+        t = columns["t"][row] if "t" in columns else row
+        raise NonFiniteValue(
+            f"the log is not written: {names[column]} is {matrix[row, column]} at t = {t:g} s; the "
+            f"simulation diverged (plant masses far from the model's, or gains too high?)"
+        )
     with replacing(path) as temporary, temporary.open("w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(list(columns))
-        writer.writerows(np.column_stack(list(columns.values())).tolist())
+        writer.writerow(names)
+        writer.writerows(matrix.tolist())
     return path
+
+
+_UNDEFINED_WITHOUT_CONTACT = ("zmp",)
+"""Log columns that are NaN by definition while no sole touches the ground (the centre of
+pressure and its margin); every other column must be finite for the log to be written."""
 
 
 def _reference(value: ArrayLike, n_samples: int, n: int, name: str) -> NDArray[np.float64]:
@@ -186,8 +202,12 @@ def simulate(
     on_sample: Callable[[int, int], None] | None = None,
     walker: WalkingCompensator | None = None,
     sensors: Sensors | None = None,
+    period: float | None = None,
 ) -> SimulationLog:
     """Run the loop from the plant's current state for ``duration`` seconds.
+
+    ``period`` is the sample period of the reference q_t (s); it must be the controller's T
+    when there is one, and is the loop's period without (default `DEFAULT_T`).
 
     Per joint the log has ``<joint>`` (measured q_a), ``<joint>_d`` (q_d), ``<joint>_dot`` (q̇_a),
     ``<joint>_dot_d`` (q̇_d) and ``<joint>_dot_t`` (the reference q̇_t), so q̇_c = q̇_d - q̇_t.
@@ -220,7 +240,12 @@ def simulate(
         sensors = Sensors(plant, T=walker.T) if sensors is None else sensors
         sensors.reset()
     controller = walker if walker is not None else compensator
-    T = controller.T if controller is not None else DEFAULT_T
+    T = controller.T if controller is not None else (DEFAULT_T if period is None else period)
+    if period is not None and abs(period - T) > 1e-9 * T:
+        raise InvalidParameter(
+            f"the reference's sample period {period * 1e3:g} ms differs from the compensator's period "
+            f"T = {T * 1e3:g} ms; resample the trajectory to {T:g} s first (Trajectory.resample)"
+        )
     substeps = round(T / plant.timestep)
     if substeps < 1 or abs(substeps * plant.timestep - T) > 1e-9:
         raise InvalidParameter(
@@ -285,7 +310,15 @@ def simulate(
             norm_log[k] = correction.qdot_c_norm
             walk_log[k] = _walk_row(step)
         elif compensator is not None:
-            correction = compensator.step(q_t=q_ref[k], v_t=v_ref[k], q_a=q_a, v_a=v_a)
+            try:
+                correction = compensator.step(q_t=q_ref[k], v_t=v_ref[k], q_a=q_a, v_a=v_a)
+            except (InvalidParameter, NonFiniteValue) as exc:
+                if not str(exc).startswith(("q_a", "v_a")):
+                    raise
+                raise NonFiniteValue(  # the plant's state, not an input of the user's, left the range
+                    f"the simulation diverged at t = {k * T:g} s ({exc}); the plant is too far from "
+                    f"the model (mass scale {plant.errors.mass_scale:g}) or the gains too high"
+                ) from None
             q_d, v_d = correction.q_d, correction.v_d
             err_log[k] = correction.x_err
             cond_log[k] = correction.condition

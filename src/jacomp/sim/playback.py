@@ -143,6 +143,7 @@ def play(
         on_sample=on_sample,
         walker=walker,
         sensors=sensors,
+        period=trajectory.period,
     )
     wall = time.perf_counter() - begin
     q, _ = plant.state()

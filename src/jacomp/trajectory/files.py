@@ -92,10 +92,14 @@ def read_trajectory(
     kind = _file_kind(path)
     read = _read_csv if kind == "csv" else _read_npz
     samples, fail = read(path, robot, tolerance)
+    _check_plan_codes(samples, fail)
     if robot is not None and limits != "ignore":
         violation = _limit_violation(samples, robot, tolerance.limit, fail)
         if violation is not None and limits == "error":
             raise violation
+        gross = _limit_violation(samples, robot, GROSS_LIMIT_EXCESS, fail) if violation else None
+        if gross is not None:  # not a joint slightly out, but wrong data: refused even with "warn"
+            raise gross
         if violation is not None:
             warnings.warn(str(violation), JointLimitWarning, stacklevel=2)
     trajectory = Trajectory(**samples._asdict())  # validated already: the checks find nothing
@@ -290,8 +294,70 @@ def _raise_bad_cell(cells: list[str], header: list[str], path: str, number: int)
             )
 
 
+CODED_PLAN_COLUMNS = ("plan_support", "plan_left_contact", "plan_right_contact")
+"""Plan columns with codes 0 and 1 (docs/trajectory-format.md)."""
+
+GROSS_LIMIT_EXCESS = math.pi
+"""How far (rad, m) beyond a joint's limit a value is refused even with ``limits="warn"``: half a
+turn past a stop is wrong data (1e300 rad would reach the simulator), not a trajectory that
+touches a limit."""
+
+MAX_NPZ_VALUES = 100_000_000
+"""Most numbers an NPZ array may declare (800 MB of float64): an .npy header is read before its
+data, so a corrupted shape is refused instead of allocated."""
+
+
+def _check_plan_codes(samples: Samples, fail: Fail) -> None:
+    """The plan columns of `jacomp gait` whose codes docs/trajectory-format.md defines hold them:
+    ``plan_support`` 0 (left) or 1 (right), ``plan_<side>_contact`` 0 (swinging) or 1 (in
+    contact). Other plan columns are the planner's own data."""
+    for name in CODED_PLAN_COLUMNS:
+        values = samples.plan.get(name)
+        if values is None:
+            continue
+        bad = ~np.isin(values, (0.0, 1.0))
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            codes = "0 (left) or 1 (right)" if name.endswith("_support") else "0 (swinging) or 1 (in contact)"
+            raise fail(InvalidParameter, f"{name} = {values[row]!r}: expected {codes}", row, name)
+
+
+def _check_npz_sizes(path: Path, name: str) -> None:
+    """Refuse an array whose .npy header declares more than `MAX_NPZ_VALUES` numbers."""
+    shapes: dict[str, tuple[int, ...]] = {}
+    try:
+        with zipfile.ZipFile(path) as archive:
+            for member in archive.namelist():
+                if not member.endswith(".npy"):
+                    continue
+                with archive.open(member) as handle:
+                    version = np.lib.format.read_magic(handle)
+                    read = (
+                        np.lib.format.read_array_header_1_0
+                        if version == (1, 0)
+                        else np.lib.format.read_array_header_2_0
+                    )
+                    shapes[member[:-4]] = read(handle)[0]
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile):
+        pass  # np.load names what is wrong with the archive
+    for key, shape in shapes.items():
+        size = math.prod(shape)
+        if size > MAX_NPZ_VALUES:
+            raise TrajectoryFormatError(
+                name,
+                f"the array {key!r} declares shape {shape}, {size:.3g} values, more than "
+                f"{MAX_NPZ_VALUES:.0e}: a corrupted header or not a trajectory",
+                column=key,
+            )
+
+
 def _read_npz(path: Path, robot: Robot | None, tolerance: Tolerance) -> tuple[Samples, Fail]:
     name = str(path)
+    if not zipfile.is_zipfile(path):
+        raise TrajectoryFormatError(
+            name, "cannot read the file as NPZ: it is not a zip archive of .npy arrays"
+        )
+    _check_npz_sizes(path, name)
     try:
         archive = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:

@@ -171,10 +171,12 @@ def validate(
         unit, deviation = _unit_quaternions(poses[:, QUATERNION])
         if (deviation > quaternion_tolerance).any():
             i = int(np.flatnonzero(deviation > quaternion_tolerance)[0])
+            norm = float(np.linalg.norm(poses[i, QUATERNION]))
             raise fail(
                 InvalidParameter,
                 f"base quaternion (qx qy qz qw) = {poses[i, QUATERNION].tolist()} has norm "
-                f"{1.0 + deviation[i]:.9g}, not 1 within {quaternion_tolerance:g}",
+                f"{norm:.9g}{' (a zero quaternion is no rotation)' if norm < 1e-6 else ''}, "
+                f"not 1 within {quaternion_tolerance:g}",
                 i,
                 "base_qx",
             )
