@@ -1142,7 +1142,9 @@ def process_cases(cases: Cases, f: dict[str, Path]) -> None:
             "SIGINT while the figures are written (after w.csv)",
             long,
             "SIGINT",
-            ("replaced", "w.csv"),
+            # the first figure being written: after w.csv, whether w.csv was already moved into
+            # place (one file at a time) or waits in a staging folder with the figures
+            ("temp", "w_footprints.png"),
             [130],
             plots,
             ("w.csv", "w_footprints.png", "w_joints.png"),
@@ -1864,8 +1866,10 @@ def wait_and_signal(process: subprocess.Popen, cwd: Path, err_path: Path, extra:
             fired = time.perf_counter() - start >= what
         elif how == "stderr":
             fired = what in err_path.read_text(errors="replace")
-        elif how == "temp":
-            fired = any(name.startswith(f".{what}.") for name in os.listdir(cwd))
+        elif how == "temp":  # a temporary file beside the target, or the target in a staging folder
+            fired = any(name.startswith(f".{what}.") for name in os.listdir(cwd)) or any(
+                (cwd / name / what).exists() for name in os.listdir(cwd) if "staging-" in name
+            )
         else:
             fired = (cwd / what).exists() and (cwd / what).stat().st_ino != inode
         if fired:

@@ -1,4 +1,5 @@
 import csv
+import re
 import subprocess
 import sys
 
@@ -204,3 +205,62 @@ def test_gain_options_have_the_tasks_names_and_keep_the_former_ones():
         old = parser.parse_args([*command, "--gamma-p", "7", "--gamma-d", "0.2"])
         assert (new.gain_p, new.gain_d) == (old.gain_p, old.gain_d) == (7.0, 0.2)
     assert "--gamma-p" not in parser._subparsers._group_actions[0].choices["stability"].format_help()
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["scara", "foot-out", "--kp", "-inf"],
+        ["scara", "foot-out", "--kd", "-5e-2"],
+        ["stability", "--kp", "-inf"],
+        ["db", "select", "--width", "-inf"],
+    ],
+)
+def test_a_negative_number_reaches_the_options_validator(tmp_path, capsys, args):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "expected one argument" not in err
+    assert f"argument {args[-2]}" in err and ("finite" in err or "outside its valid range" in err)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["stability", "--kp", "1e7"], r"unstable already at Γ_P = 0\.1 1/s with K_P = 1e\+07"),
+        (["stability", "--gamma-d", "1000"], "Γ_D = 1000"),
+        (["stability", "--q", "10,10,10,10"], "--q: stance_ankle = 10 rad is beyond its limit"),
+        (["stability", "--q", "1e300,0,0,0"], "beyond its limit"),
+        (["db", "select", "--length", "1"], "no gait of .* near length = 1"),
+        (["gait", "biped17", "--steps", "1", "--length", "1"], "a walk of one step has no step length"),
+        (["scara", "foot-out", "--duration", "0.001"], "duration 0.001 s is shorter than two samples"),
+    ],
+)
+def test_values_in_an_options_range_that_make_no_sense_are_refused_in_its_words(capsys, args, message):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert re.search(message, err), err
+    assert "`low`" not in err and "`high`" not in err
+
+
+def test_analyze_k_values_and_resampling_are_bounded(tmp_path, capsys):
+    trajectory = tmp_path / "w.csv"
+    assert main(["db", "select", "--length", "0.04", "-o", str(trajectory)]) == 0
+    assert main(["analyze", "biped17", str(trajectory), "--k", "0,1e300", "-o", str(tmp_path / "r")]) == 2
+    assert "--k: 1e+300 is outside its valid range" in capsys.readouterr().err
+    assert main(["analyze", "biped17", str(trajectory), "--period", "1e-6", "-o", str(tmp_path / "r")]) == 2
+    assert "--period 1e-06" in capsys.readouterr().err
+
+
+def test_play_refuses_gains_the_loops_cannot_integrate(tmp_path, capsys):
+    walk = tmp_path / "w.csv"
+    assert main(["db", "select", "--length", "0.04", "-o", str(walk)]) == 0
+    assert main(["play", "biped17", str(walk), "--kp", "1e7"]) == 2
+    assert "unstable at the simulation's timestep 1 ms" in capsys.readouterr().err
+    assert main(["play", "biped17", str(walk), "--compensate", "com", "--gain-p", "1000"]) == 2
+    assert "Γ_P T = 4 >= 2" in capsys.readouterr().err
+
+
+def test_a_diverging_simulation_is_named_with_the_mass_scale(tmp_path, capsys):
+    assert main(["scara", "foot-out", "--duration", "0.3", "--mass-scale", "0.001", "-o", str(tmp_path)]) == 2
+    assert "the simulation diverged" in (err := capsys.readouterr().err) and "mass scale 0.001" in err
+    assert not list(tmp_path.iterdir())

@@ -93,7 +93,7 @@ def test_playback_in_mujoco_does_not_fall(walk):
 def test_gait_errors(scara, talos):
     with pytest.raises(jc.RobotModelError, match="not a biped"):
         generate_gait(scara, GaitParameters(steps=2))
-    with pytest.raises(jc.UnreachablePlan, match="IK did not reach"):
+    with pytest.raises(jc.UnreachablePlan, match=r"IK did not reach.*step length 1 m, width"):
         generate_gait(talos, GaitParameters(steps=3, length=1.0))
 
 

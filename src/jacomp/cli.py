@@ -12,8 +12,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn, cast, get_args
 
 from . import __version__
-from .atomic import staged_folder
-from .errors import InvalidParameter, InvalidTaskSet, JacompError
+from ._validation import MAX_K
+from .atomic import staged_files, staged_folder
+from .errors import (
+    InvalidBracket,
+    InvalidGain,
+    InvalidParameter,
+    InvalidTaskSet,
+    JacompError,
+    TrajectoryFormatError,
+)
 
 if TYPE_CHECKING:  # the commands import what they use when they run: a quick --help
     from .experiments.scara import Experiment, ScaraSettings
@@ -26,6 +34,10 @@ if TYPE_CHECKING:  # the commands import what they use when they run: a quick --
     from .walking.applications import Application
 
 DEFAULT_OUT = Path("jacomp-out")
+
+MAX_SAMPLES = 200_000
+"""Most samples a command resamples a trajectory to: 800 s at the paper's 4 ms; a million
+samples of Jacobians take hours and gigabytes, so a shorter period is a typo."""
 
 
 class Progress:
@@ -168,9 +180,14 @@ def _gait_parameters(args: argparse.Namespace) -> GaitParameters:
 
     from .trajectory.footsteps import GaitParameters
 
+    if args.length is not None and args.length > 0 and args.steps == 1:
+        raise InvalidParameter(
+            f"--length {args.length:g} with --steps 1: a walk of one step has no step length (its one "
+            f"step brings the feet side by side); give --steps 2 or more"
+        )
     return GaitParameters(
         steps=args.steps,
-        length=args.length,
+        length=GaitParameters().length if args.length is None else args.length,
         width=args.width,
         duration=args.duration,
         double_support=args.double_support,
@@ -194,7 +211,13 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         robot, parameters, dynamics_filter=args.dynamics_filter, on_progress=Progress(f"{robot.name} gait")
     )
     elapsed = time.perf_counter() - start
-    out = write_trajectory(gait.trajectory, args.output)
+    out: Path = args.output
+    with staged_files(_outputs(args)) as stage:  # the walk and its figures together, or nothing
+        write_trajectory(gait.trajectory, stage[out])
+        if not args.no_plots:
+            footprints, joints = _gait_figures(out)
+            plot_footprints(robot, gait.trajectory, stage[footprints])
+            plot_joints(gait.trajectory, stage[joints], title=f"{robot.name}: {out.name}")
     before, after = gait.filter_residuals[0], gait.zmp_residual
     print(
         f"{out}: {len(gait.trajectory)} samples at {gait.trajectory.period * 1e3:g} ms, "
@@ -204,10 +227,14 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         f"{before.median * 1e3:.2f} mm and {before.worst * 1e3:.1f} mm before)"
     )
     if not args.no_plots:
-        stem = out.with_suffix("")
-        print(plot_footprints(robot, gait.trajectory, f"{stem}_footprints.png"))
-        print(plot_joints(gait.trajectory, f"{stem}_joints.png", title=f"{robot.name}: {out.name}"))
+        print("\n".join(map(str, _gait_figures(out))))
     return 0
+
+
+def _gait_figures(out: Path) -> tuple[Path, Path]:
+    """The figures ``jacomp gait -o out`` writes beside the walk."""
+    stem = out.with_suffix("")
+    return Path(f"{stem}_footprints.png"), Path(f"{stem}_joints.png")
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
@@ -235,6 +262,7 @@ def _cmd_play(args: argparse.Namespace) -> int:
     trajectory = read_trajectory(args.trajectory, robot=robot, limits="warn")
     plant = MujocoPlant(robot, errors=_plant_errors(args, robot))
     pd = JointPD(robot, K_P=args.kp, K_D=args.kd)
+    _check_pd_timestep(robot, pd, plant)
     walker = _walker(args, robot, trajectory, plant)
     label = f"{robot.name} {'compensated' if walker else 'playback'}"
     result = play(robot, trajectory, pd, plant=plant, walker=walker, on_sample=Progress(label))
@@ -246,16 +274,22 @@ def _cmd_play(args: argparse.Namespace) -> int:
         f"{robot.name} {state}: {result.simulated:.2f} s simulated in {result.wall:.2f} s "
         f"(real-time factor {result.real_time_factor:.1f}){where}"
     )
-    if args.log:
-        print(result.log.write_csv(args.log))
-    if args.summary:
-        import json
+    written = []
+    with staged_files(_outputs(args)) as stage:  # the log, the summary and the animation together
+        if args.log:
+            result.log.write_csv(stage[args.log])
+            written.append(args.log)
+        if args.summary:
+            import json
 
-        from .atomic import write_atomic
+            from .atomic import write_atomic
 
-        print(write_atomic(args.summary, json.dumps(result.summary(), indent=2) + "\n"))
-    if args.gif and _write_gif(robot, result.log, args.gif, period=trajectory.period) is not None:
-        print(args.gif)
+            write_atomic(stage[args.summary], json.dumps(result.summary(), indent=2) + "\n")
+            written.append(args.summary)
+        if args.gif and _write_gif(robot, result.log, stage[args.gif], period=trajectory.period) is not None:
+            written.append(args.gif)
+    for path in written:
+        print(path)
     return 1 if result.fell else 0
 
 
@@ -268,6 +302,29 @@ def _write_gif(robot: Robot, log: SimulationLog, path: Path, *, period: float) -
     except RenderingUnavailable as exc:
         print(f"jacomp: no animation: {exc}", file=sys.stderr)
         return None
+
+
+def _check_pd_timestep(robot, pd, plant) -> None:
+    """Refuse PD gains the simulation cannot integrate: the joint servo is explicit in the
+    physics step dt, so the joint with the smallest inertia M_jj (with its armature) oscillates
+    at ω = sqrt(K_P / M_jj) and the step is stable only for ω dt < 2 and K_D dt / M_jj < 2
+    (semi-implicit Euler on a mass-spring-damper)."""
+    import numpy as np
+
+    armature = robot.control.armature if robot.control else 0.0
+    M = robot.mass_matrix(robot.q0)[robot.idx_v, robot.idx_v] + armature
+    dt = plant.timestep
+    stiff = np.sqrt(pd.K_P / M) * dt
+    damped = pd.K_D / M * dt
+    worst = int(np.argmax(np.maximum(stiff / 2, damped / 2)))
+    if stiff[worst] >= 2 or damped[worst] >= 2:
+        largest = 4 * M[worst] / dt**2
+        raise InvalidGain(
+            f"K_P = {pd.K_P[worst]:g} N m/rad, K_D = {pd.K_D[worst]:g} N m s/rad: the joint PD of "
+            f"{robot.joint_names[worst]} (inertia {M[worst]:.3g} kg m²) is unstable at the simulation's "
+            f"timestep {dt * 1e3:g} ms (largest stable K_P {largest:.3g}, K_D {2 * M[worst] / dt:.3g}); "
+            f"lower --kp / --kd"
+        )
 
 
 def _plant_errors(args: argparse.Namespace, robot: Robot) -> ModelErrors:
@@ -307,7 +364,22 @@ def _walker(
     }
     estimator = GroundTruth(robot, plant) if args.ground_truth else None
     gains = FeedbackGains.for_robot(robot, **overrides)
-    return WalkingCompensator(robot, trajectory, feedback=args.compensate, gains=gains, estimator=estimator)
+    T = trajectory.period  # the walker's period
+    if gains.gain_p * T >= 2:  # forward Euler of Δẋ = Γ_P Δx: |1 - Γ_P T| < 1
+        raise InvalidGain(
+            f"--gain-p {gains.gain_p:g} 1/s: Γ_P T = {gains.gain_p * T:g} >= 2 at the compensation period "
+            f"T = {T * 1e3:g} ms, so the sampled CoM correction overshoots and diverges; take "
+            f"Γ_P < {2 / T:g} 1/s"
+        )
+    try:
+        return WalkingCompensator(
+            robot, trajectory, feedback=args.compensate, gains=gains, estimator=estimator
+        )
+    except TrajectoryFormatError as exc:  # the plan of a trajectory in memory: name its file
+        if exc.path != str(args.trajectory):
+            message = str(exc).removeprefix(f"{exc.path}: ")
+            raise TrajectoryFormatError(str(args.trajectory), message) from None
+        raise
 
 
 def _cmd_application(args: argparse.Namespace) -> int:
@@ -356,11 +428,16 @@ def _cmd_onset(args: argparse.Namespace) -> int:
     return 0
 
 
-def _floats(text: str, name: str) -> list[float]:
+def _floats(text: str, name: str, *, low: float = -math.inf, high: float = math.inf) -> list[float]:
+    """Comma-separated finite numbers in [low, high]."""
     try:
-        return [float(v) for v in text.split(",") if v.strip()]
+        values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
         raise InvalidParameter(f"{name}: expected comma-separated numbers, got {text!r}") from None
+    bad = [v for v in values if not (math.isfinite(v) and low <= v <= high)]
+    if bad:
+        raise InvalidParameter(f"{name}: {bad[0]:g} is outside its valid range [{low:g}, {high:g}]")
+    return values
 
 
 def _run_name(args: argparse.Namespace) -> str:
@@ -379,6 +456,12 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     robot = load_robot(args.robot)
     trajectory = read_trajectory(args.trajectory, robot=robot, limits="warn")
     if args.period is not None:
+        samples = trajectory.duration / args.period + 1
+        if samples > MAX_SAMPLES:
+            raise InvalidParameter(
+                f"--period {args.period:g}: {samples:.3g} samples over the trajectory's "
+                f"{trajectory.duration:g} s, more than {MAX_SAMPLES}; take a longer period"
+            )
         trajectory = trajectory.resample(args.period)
     task_sets = args.tasks or (DEFAULT_TASK_SETS if robot.floating_base else ())
     if not task_sets:
@@ -392,7 +475,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         trajectory,
         task_sets=task_sets,
         constraints=args.constraints,
-        k_values=_floats(args.k, "--k"),
+        k_values=_floats(args.k, "--k", low=0.0, high=MAX_K),
         gamma_budget=args.gamma_budget,
         name=args.trajectory.name,
         on_progress=Progress("Jacobians"),
@@ -429,7 +512,7 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     constraints = (
         [Constraint(t) for t in tasks_from_spec(robot, args.constraints)] if args.constraints else []
     )
-    q = robot.q0 if args.q is None else robot.configuration(_floats(args.q, "--q"))
+    q = robot.q0 if args.q is None else robot.configuration(_joint_angles(robot, args.q))
     pd = JointPD(robot, K_P=args.kp, K_D=args.kd)  # the robot's gains unless given
     common = dict(
         q=q,
@@ -441,7 +524,11 @@ def _cmd_stability(args: argparse.Namespace) -> int:
         gravity_compensation=args.gravity_compensation,
     )
     result = certificate(robot, tasks, constraints, gain_p=args.gain_p, **common)
-    limit = largest_stable_gain(robot, tasks, constraints, **common)
+    try:
+        limit: float | None = largest_stable_gain(robot, tasks, constraints, **common)
+    except InvalidBracket:  # the search's bracket, said in the options' words after the verdict
+        limit = None
+        low_stable = certificate(robot, tasks, constraints, gain_p=GAMMA_P_SEARCH[0], **common).stable
     verdict = "STABLE" if result.stable else "UNSTABLE"
     print(
         f"{robot.name}, tasks {args.tasks}{', constraints ' + args.constraints if args.constraints else ''}, "
@@ -457,13 +544,54 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     )
     top = ", ".join(f"{abs(e):.4f}∠{np.degrees(np.angle(e)):.1f}°" for e in result.eigenvalues[:6])
     print(f"  largest |eigenvalues|: {top}")
+    if limit is None:
+        settings = (
+            f"K_P = {pd.K_P[0]:g}, K_D = {pd.K_D[0]:g}, Γ_D = {args.gain_d:g}, T = {args.T:g} s, "
+            f"k = {args.k:g}"
+        )
+        low, high = GAMMA_P_SEARCH
+        if low_stable:
+            raise InvalidBracket(
+                f"stable for every Γ_P up to {high:g} 1/s with {settings}: no largest stable Γ_P in the "
+                f"search range [{low:g}, {high:g}] (--gain-p goes up to 1e4)"
+            )
+        raise InvalidBracket(
+            f"unstable already at Γ_P = {low:g} 1/s with {settings}: no stable task gain; lower "
+            f"--kp, --gain-d or --k, or check the model's masses"
+        )
     print(f"  largest stable Γ_P: {limit:.3f} 1/s ({limit / args.gain_p:.2f} × the given Γ_P)")
     return 0 if result.stable else 1
 
 
+GAMMA_P_SEARCH = (0.1, 1000.0)
+"""The Γ_P range (1/s) `largest_stable_gain` searches (its defaults ``low`` and ``high``)."""
+
+
+def _joint_angles(robot: Robot, text: str) -> list[float]:
+    """``--q``: one angle per joint in rad (m for a prismatic joint), within the URDF's limits."""
+    values = _floats(text, "--q")
+    if len(values) != robot.n_joints:
+        raise InvalidParameter(
+            f"--q: expected {robot.n_joints} joint angles for {robot.name}, got {len(values)}"
+        )
+    lower = robot.model.lowerPositionLimit[robot.idx_q]
+    upper = robot.model.upperPositionLimit[robot.idx_q]
+    for name, value, a, b in zip(robot.joint_names, values, lower, upper):
+        if a < b and not a <= value <= b:
+            raise InvalidParameter(
+                f"--q: {name} = {value:g} rad is beyond its limit [{a:g}, {b:g}]: the robot cannot be there"
+            )
+    return values
+
+
 def _zmp_summary(result: Playback) -> str:
+    worst = (
+        "none: a sample had no sole on the ground"
+        if result.worst_zmp_margin == -math.inf
+        else f"{result.worst_zmp_margin * 1e3:.1f} mm"
+    )
     return (
-        f"simulated ZMP (contact forces): worst margin {result.worst_zmp_margin * 1e3:.1f} mm, "
+        f"simulated ZMP (contact forces): worst margin {worst}, "
         f"median {result.median_zmp_margin * 1e3:.1f} mm, "
         f"on a sole edge {100 * result.edge_fraction:.0f} % of the time"
     )
@@ -503,7 +631,9 @@ def _cmd_db(args: argparse.Namespace) -> int:
     if args.output:
         from .trajectory.files import write_trajectory
 
-        print(write_trajectory(db.load(entry), args.output))
+        with staged_files([args.output]) as stage:
+            write_trajectory(db.load(entry), stage[args.output])
+        print(args.output)
     return 0
 
 
@@ -597,8 +727,26 @@ class UsageError(Exception):
     """A command line argparse refuses (unknown option, bad value): one line, exit code 2."""
 
 
+class _NegativeNumber:
+    """What argparse takes for a negative number rather than an option: anything ``float``
+    reads (``-5e-2``, ``-inf``, ``-nan``), not only argparse's ``-1`` and ``-.5``, so that
+    ``--kp -inf`` reaches the option's validator and is refused with its range."""
+
+    @staticmethod
+    def match(text: str) -> bool:
+        try:
+            float(text)
+        except ValueError:
+            return False
+        return text.startswith("-")
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (``jacomp: error: ...``) instead of usage and exit."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NegativeNumber()  # type: ignore[assignment]
 
     def error(self, message: str) -> NoReturn:
         raise UsageError(f"{self.prog}: {message} (see {self.prog} --help)")
@@ -646,7 +794,7 @@ def _parser_gait(sub: _Commands) -> None:
         help="number of steps (default: %(default)s)",
     )
     gait.add_argument(
-        "--length", type=_number(0.0, 1.0), default=g.length, help="step length in m (default: %(default)s)"
+        "--length", type=_number(0.0, 1.0), default=None, help=f"step length in m (default: {g.length:g})"
     )
     gait.add_argument(
         "--width",
@@ -980,47 +1128,100 @@ def _terminate(signum: int, frame: object) -> None:
     raise Terminated
 
 
-def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
-    """No output may replace an input: compare the resolved paths of the command's files."""
-    inputs = [
+_FOLDER_OUTPUTS = {"demo", "scara", "analyze", "application", "trials", "build"}
+"""Commands (or db actions) whose ``--output`` is a folder."""
+
+
+def _outputs(args: argparse.Namespace) -> list[Path]:
+    """Every file a command writes (not folders): ``-o``, ``--log``, ``--summary``, ``--gif``
+    and the figures ``jacomp gait`` writes beside its walk."""
+    files = [
         getattr(args, name)
+        for name in ("log", "summary", "gif")
+        if isinstance(getattr(args, name, None), Path)
+    ]
+    output = getattr(args, "output", None)
+    if isinstance(output, Path) and not _writes_folder(args):
+        files.insert(0, output)
+        if args.command == "gait" and not args.no_plots:
+            files.extend(_gait_figures(output))
+    return files
+
+
+def _writes_folder(args: argparse.Namespace) -> bool:
+    return args.command in _FOLDER_OUTPUTS or getattr(args, "action", None) == "build"
+
+
+def _inputs(args: argparse.Namespace) -> list[tuple[str, Path]]:
+    """Every file a command reads, with what it is: the trajectory, the campaign, a description
+    and the URDF and SRDF it points to, a database's files."""
+    from .models.description import description_files
+
+    inputs = [
+        (name, getattr(args, name))
         for name in ("trajectory", "config")
         if isinstance(getattr(args, name, None), Path)
     ]
     robot = getattr(args, "robot", None)
     if isinstance(robot, str) and robot.endswith(".toml"):
-        inputs.append(Path(robot))
+        inputs.append(("robot description", Path(robot)))
+        inputs.extend(("file of the robot description", f) for f in description_files(robot))
+    database = getattr(args, "database", None)
+    if isinstance(database, str) and Path(database).is_dir():
+        inputs.extend(("file of the database", f) for f in sorted(Path(database).iterdir()) if f.is_file())
+    return inputs
+
+
+def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
+    """No output may replace an input: compare the resolved paths of the command's files (for
+    an output folder, any input inside it); every output must be writable (checked first, so
+    that a run of minutes does not end in a refusal)."""
+    from .atomic import check_writable
+
+    inputs = _inputs(args)
     outputs = [
-        (f"--{name}", getattr(args, name))
+        (f"--{name}" if name != "output" else "-o", getattr(args, name))
         for name in ("log", "summary", "gif", "output")
         if isinstance(getattr(args, name, None), Path)
     ]
-    for source in inputs:
+    if any(option == "-o" for option, _ in outputs) and args.command == "gait" and not args.no_plots:
+        outputs.extend(("-o (its figure)", figure) for figure in _gait_figures(args.output))
+    folder = _writes_folder(args)
+    for what, source in inputs:
         for option, target in outputs:
             if target.resolve() == source.resolve():
-                raise InvalidParameter(f"{option} {target} is the input {source}: choose another output file")
+                raise InvalidParameter(
+                    f"{option} {target} is the input {source} ({what}): choose another output file"
+                )
+            if folder and option == "-o" and target.resolve() in source.resolve().parents:
+                raise InvalidParameter(
+                    f"-o {target} holds the input {source} ({what}), which the run's files could replace: "
+                    f"choose another output folder"
+                )
     for i, (option, target) in enumerate(outputs):
         for other, second in outputs[i + 1 :]:
             if target.resolve() == second.resolve():
                 raise InvalidParameter(f"{option} and {other} are the same file {target}: give each its own")
+    for option, target in outputs:
+        check_writable(target, folder=folder and option == "-o")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    try:
-        # argparse turns "--option=--" into an empty list without calling the option's type
-        if quirk := next((a for a in argv if a.startswith("-") and a.endswith("=--")), None):
-            raise UsageError(f"jacomp: {quirk}: '--' is not a value")
-        args = build_parser().parse_args(argv)
-    except UsageError as exc:
-        print(f"jacomp: error: {exc}", file=sys.stderr)
-        return 2
     previous = (
         signal.signal(signal.SIGTERM, _terminate)
         if threading.current_thread() is threading.main_thread()
         else None
     )
-    try:
+    try:  # Ctrl-C and SIGTERM from the start (the parser imports most of jacomp)
+        try:
+            # argparse turns "--option=--" into an empty list without calling the option's type
+            if quirk := next((a for a in argv if a.startswith("-") and a.endswith("=--")), None):
+                raise UsageError(f"jacomp: {quirk}: '--' is not a value")
+            args = build_parser().parse_args(argv)
+        except UsageError as exc:
+            print(f"jacomp: error: {exc}", file=sys.stderr)
+            return 2
         _refuse_overwriting_inputs(args)
         return args.func(args)
     except KeyboardInterrupt:
@@ -1033,7 +1234,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"jacomp: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:
-        print(f"jacomp: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), file=sys.stderr)
+        where = exc.filename2 or exc.filename or ""  # os.replace: the target, not the temporary file
+        print(f"jacomp: error: {exc.strerror or exc}: {where}".rstrip(": "), file=sys.stderr)
         return 2
     finally:
         if previous is not None:

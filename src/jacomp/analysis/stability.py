@@ -291,12 +291,18 @@ def largest_stable_gain(
         return linearisation.certificate(gain_p * ones, gain_d).stable
 
     if not stable(low):
-        raise InvalidBracket(f"the loop is already unstable at Γ_P = {low}; lower `low`")
+        raise InvalidBracket(
+            f"the loop is already unstable at Γ_P = {low:g} 1/s, the lower end of the search: no "
+            f"stable task gain with these K_P, K_D, Γ_D, T and k (or search lower: the argument low)"
+        )
     # A coarse scan first, so that a stable island beyond the first instability is not taken.
     grid = np.geomspace(low, high, max(2, math.ceil(8 * math.log2(high / low)) + 1))
     unstable = next((i for i, g in enumerate(grid) if not stable(float(g))), None)
     if unstable is None:
-        raise InvalidBracket(f"the loop is stable up to Γ_P = {high}; raise `high`")
+        raise InvalidBracket(
+            f"the loop is stable up to Γ_P = {high:g} 1/s, the upper end of the search (search higher: "
+            f"the argument high)"
+        )
     a, b = float(grid[unstable - 1]), float(grid[unstable])
     while b - a > tolerance:
         middle = 0.5 * (a + b)

@@ -18,6 +18,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
+from .._validation import MAX_PERIOD, positive
 from ..analysis.lyapunov import lyapunov_series
 from ..atomic import save_figure
 from ..compensator import DEFAULT_T, Compensator
@@ -69,6 +70,10 @@ _SHIFTS: dict[Experiment, tuple[str, float, bool]] = {
 }
 
 
+MAX_EXPERIMENT_SAMPLES = 1_000_000
+"""Most compensator samples of one experiment (an hour at 4 ms)."""
+
+
 @dataclass(frozen=True)
 class ScaraSettings:
     """Gains and timing of the experiments; the defaults are jacomp's documented defaults."""
@@ -88,6 +93,20 @@ class ScaraSettings:
     """Add g(q) to the PD (eq. 11); by default on in the vertical plane, where gravity acts."""
     limiter: bool = False
     """Scale q̇_c with the Lyapunov limiter of Sec. IV-B (`jacomp.limiter.LyapunovLimiter`)."""
+
+    def __post_init__(self) -> None:
+        T = positive(self.T, "T (s)", high=MAX_PERIOD)
+        duration = positive(self.duration, "duration (s)")
+        if duration < 2 * T:
+            raise InvalidParameter(
+                f"duration {duration:g} s is shorter than two samples of T = {T:g} s: the experiment "
+                f"needs at least two compensator samples (raise --duration or lower --T)"
+            )
+        if duration / T > MAX_EXPERIMENT_SAMPLES:
+            raise InvalidParameter(
+                f"duration {duration:g} s at T = {T:g} s is {duration / T:.3g} samples, more than "
+                f"{MAX_EXPERIMENT_SAMPLES}; shorten --duration"
+            )
 
 
 @dataclass(frozen=True, eq=False)

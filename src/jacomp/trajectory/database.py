@@ -94,7 +94,17 @@ class StepDatabase:
         def distance(entry: GaitEntry) -> float:
             return math.fsum(((getattr(entry, k) - v) / _SCALES[k]) ** 2 for k, v in wanted.items())
 
-        return min(self.entries, key=distance)
+        nearest = min(self.entries, key=distance)
+        for key, value in wanted.items():  # nearest is not near: say what the database covers
+            if not abs(getattr(nearest, key) - value) <= _SCALES[key]:
+                covered = [getattr(e, key) for e in self.entries]
+                raise InvalidParameter(
+                    f"no gait of {self.root} near {key} = {value:g}: its gaits have {key} "
+                    f"{min(covered):g} to {max(covered):g}, and the nearest, {nearest.name}, is "
+                    f"{abs(getattr(nearest, key) - value):g} away (more than {_SCALES[key]:g}); "
+                    f"generate that gait with 'jacomp gait' instead"
+                )
+        return nearest
 
     def load(self, entry: GaitEntry | str, robot: Robot | None = None) -> Trajectory:
         """The gait's trajectory (checked against ``robot`` when given)."""

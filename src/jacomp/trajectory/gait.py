@@ -153,7 +153,14 @@ def generate_gait(
     ik_residuals: list[float] = []
 
     def realise(com: NDArray[np.float64]) -> NDArray[np.float64]:
-        q, residual = _whole_body(robot, ik, samples, com, com0[2], on_sample)
+        try:
+            q, residual = _whole_body(robot, ik, samples, com, com0[2], on_sample)
+        except UnreachablePlan as exc:  # name the walk's own numbers: which one is too much
+            raise UnreachablePlan(
+                f"{exc} (this walk: step length {parameters.length:g} m, width {footplan.width:g} m, "
+                f"clearance {parameters.clearance:g} m, step time {parameters.duration:g} s; narrow the "
+                f"width if it is beyond the legs' reach)"
+            ) from None
         ik_residuals.append(residual)
         return q
 
