@@ -1302,7 +1302,8 @@ def judge(correction, r) -> dict:
 
 
 def _snapshot(c, tasks) -> list:
-    return [c.dq, *(t.target for t in tasks), *(t.target_velocity for t in tasks), c.stack.targets_ready]
+    velocities = (np.array(getattr(t, "target_velocity", None) or t.xdot_d, copy=True) for t in tasks)
+    return [c.dq, *(t.target for t in tasks), *velocities, c.stack.targets_ready]
 
 
 def _same(a: list, b: list) -> bool:
