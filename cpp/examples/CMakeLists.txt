@@ -1,0 +1,11 @@
+# The 1 kHz example as a project of its own, built the way a lab builds on jacomp:
+#   cmake -S cpp/examples -B build -Djacomp_DIR=$(python -c "import jacomp_core; print(jacomp_core.cmake_dir())")
+cmake_minimum_required(VERSION 3.18)
+project(jacomp_example LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+find_package(jacomp 0.1 REQUIRED)
+add_executable(jacomp_loop_1khz loop_1khz.cpp)
+target_link_libraries(jacomp_loop_1khz PRIVATE jacomp::jacomp)

@@ -1,0 +1,5 @@
+foreach(name core allocations)
+  add_executable(test_${name} test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE jacomp)
+  add_test(NAME ${name} COMMAND test_${name})
+endforeach()
