@@ -3,13 +3,20 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# the C++ core (cpp/, docs/core.md): its build directory, kept between installs, holds the C++ tests
+CORE_BUILD := cpp/build/core
+CORE_SOURCES := cpp/pyproject.toml cpp/CMakeLists.txt $(shell find cpp/cmake cpp/include cpp/src cpp/bindings \
+  cpp/python cpp/tests cpp/benchmarks cpp/examples -type f -not -name '*.pyc' 2>/dev/null)
 
 .PHONY: demo test quick lint typecheck docs bench clean osmesa
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml $(CORE_SOURCES)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	@# the core builds against the Pinocchio wheel of this environment: no build isolation
+	$(BIN)/python -m pip install --quiet nanobind scikit-build-core cmake ninja cmeel-eigen
+	$(BIN)/python -m pip install --quiet --no-build-isolation ./cpp
 	touch $(STAMP)
 
 demo: $(STAMP) osmesa
@@ -17,6 +24,7 @@ demo: $(STAMP) osmesa
 
 test: $(STAMP) lint typecheck docs osmesa
 	$(BIN)/python -m pytest -q
+	$(BIN)/ctest --test-dir $(CORE_BUILD) --output-on-failure
 
 # Fast feedback while developing: everything but the tests marked slow (simulations, gaits, CLI runs).
 quick: $(STAMP)
@@ -36,8 +44,8 @@ osmesa:
 	fi
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks examples
-	$(BIN)/ruff format --check src tests benchmarks examples
+	$(BIN)/ruff check src tests benchmarks examples cpp/python cpp/examples
+	$(BIN)/ruff format --check src tests benchmarks examples cpp/python cpp/examples
 
 typecheck: $(STAMP)
 	$(BIN)/mypy
@@ -50,4 +58,4 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/step.py
 
 clean:
-	rm -rf $(VENV) jacomp-out build site src/*.egg-info
+	rm -rf $(VENV) jacomp-out build site src/*.egg-info cpp/build

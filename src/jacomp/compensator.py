@@ -5,13 +5,14 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._core_backend import CoreBackend
 from ._validation import as_vector, non_negative, positive
-from .errors import JacompError, NonFiniteValue, ShapeMismatch
+from .errors import InvalidParameter, JacompError, NonFiniteValue, ShapeMismatch
 from .inverses import Inverse, SRInverse
 from .limiter import LyapunovLimiter
 from .limits import JointLimits
@@ -20,12 +21,15 @@ from .stack import TaskStack
 from .state import RobotState
 from .tasks import Constraint, Task
 
-__all__ = ["DEFAULT_T", "Compensator", "Correction"]
+__all__ = ["DEFAULT_T", "Backend", "Compensator", "Correction"]
 
 DEFAULT_T = 0.004
 """Sample period T of the compensation loop in seconds: the paper's 4 ms (Sec. IV-A)."""
 
 _INPUT_NAMES = ("q_t", "v_t", "q_a", "v_a")
+
+Backend = Literal["python", "core"]
+"""Where the step runs: this module (the reference) or the C++ core (``jacomp_core``, docs/core.md)."""
 
 
 class Correction(NamedTuple):
@@ -66,7 +70,8 @@ class Compensator:
     ``limits`` (default: `jacomp.limits.JointLimits` of the robot, policy ``"scale"``) keeps
     every command q_d, q̇_d within the URDF's position and velocity limits. Inputs are checked
     before any state changes; NaN or Inf in any input or result raises `NonFiniteValue` and
-    leaves Δq unchanged.
+    leaves Δq unchanged. ``backend="core"`` runs the step in the C++ core (same results to
+    1e-12, same errors; see `jacomp._core_backend` for what it reads when).
     """
 
     def __init__(
@@ -81,6 +86,7 @@ class Compensator:
         limiter: LyapunovLimiter | None = None,
         posture_gain: float = 0.0,
         limits: JointLimits | None = None,
+        backend: Backend = "python",
     ) -> None:
         self.T = positive(T, "T (sample period, s)")
         self.posture_gain = non_negative(posture_gain, "posture_gain (1/s)")
@@ -100,6 +106,10 @@ class Compensator:
         self._input_buffers = tuple(self._inputs[a:b] for a, b in itertools.pairwise(bounds))
         self._q_t, self._v_t, self._q_a, self._v_a = self._input_buffers
         self._input_shapes = tuple(x.shape for x in self._input_buffers)
+        if backend not in ("python", "core"):
+            raise InvalidParameter(f"backend must be 'python' or 'core', got {backend!r}")
+        self.backend = backend
+        self._core = None if backend == "python" else CoreBackend(self)
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -124,7 +134,7 @@ class Compensator:
     @property
     def dq(self) -> NDArray[np.float64]:
         """The accumulated correction Δq (n,) (a copy)."""
-        return self._dq.copy()
+        return self._dq.copy() if self._core is None else self._core.dq
 
     @property
     def support(self) -> str | None:
@@ -134,19 +144,26 @@ class Compensator:
     def set_support(self, frame: str) -> None:
         """Switch the support frame (floating base), e.g. at a change of stance foot."""
         self.stack.set_support(frame)
+        if self._core is not None:
+            self._core.set_support(frame)
 
     def reset(self, dq: ArrayLike | None = None) -> None:
         """Restart: Δq := 0 (or ``dq``); tasks without a user target capture it again."""
         new_dq = np.zeros(self._n) if dq is None else as_vector(dq, self._n, "dq")
         self.stack.release_targets()
         self._dq = new_dq
+        if self._core is not None:
+            self._core.reset(new_dq)
 
     def singular_values(self) -> NDArray[np.float64]:
         """Singular values of the stacked joint-space J at the last step, decreasing (m,)."""
-        return np.linalg.svd(self.stack.J, compute_uv=False).astype(np.float64, copy=False)
+        jacobian = self.stack.J if self._core is None else self._core.J
+        return np.linalg.svd(jacobian, compute_uv=False).astype(np.float64, copy=False)
 
     def step(self, *, q_t: ArrayLike, v_t: ArrayLike, q_a: ArrayLike, v_a: ArrayLike) -> Correction:
         """One sample: the command (q_d, q̇_d) for the precalculated and measured state."""
+        if self._core is not None:
+            return self._core.step(q_t, v_t, q_a, v_a)
         for name, value in zip(_INPUT_NAMES, (q_t, v_t, q_a, v_a)):
             if np.iscomplexobj(value):
                 raise NonFiniteValue(f"{name}: complex values are not configurations or velocities")

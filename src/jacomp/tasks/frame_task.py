@@ -63,6 +63,12 @@ class FrameTask(Task):
         """True when the task has angular rows (its target is then a ``pin.SE3``)."""
         return self._has_orientation
 
+    @property
+    def target_rotation(self) -> NDArray[np.float64]:
+        """R_d (3, 3), the target rotation (identity until set or captured); the array itself,
+        replaced (not modified) by `set_target` and a capture."""
+        return self._R_d
+
     def value(self, data: pin.Data) -> NDArray[np.float64]:
         """[position (3,), rotation vector log3(R) (3,)] of the frame in the world."""
         placement = data.oMf[self.frame_id]

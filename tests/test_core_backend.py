@@ -1,0 +1,242 @@
+"""The C++ core (``backend="core"``) against the Python path, the reference: same results to 1e-12
+on every built-in robot and task set, floating base included, and the same errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import jacomp as jc
+from jacomp.damping import ManipulabilityDamping, SelectivelyDampedLS, SigmaMinDamping
+from jacomp.limiter import LyapunovLimiter
+from jacomp.limits import JointLimits
+
+pytest.importorskip("jacomp_core", reason="the C++ core is not installed (pip install ./cpp)")
+
+TOLERANCE = 1e-12
+CONDITION_TOLERANCE = 1e-10
+"""Relative, for the condition estimate: both run dpocon's iterations, on factors that differ in
+the last bits (measured: up to 8e-13), and it is a diagnostic, not a command."""
+ROBOTS = jc.builtin_robots()
+
+
+def task_sets(robot: jc.Robot) -> dict[str, tuple[list, list, str | None]]:
+    """Task sets (tasks, constraints, support) for ``robot``: one built afresh per backend."""
+    if not robot.floating_base:
+        frames = [f for f in ("foot", "hip") if robot.model.existFrame(f)]
+        return {
+            "foot xy": ([jc.FrameTask(robot, frames[0], axes="xy")], [], None),
+            "hip xy, foot held in y": (
+                [jc.FrameTask(robot, frames[1], axes="xy")],
+                [jc.Constraint(jc.FrameTask(robot, frames[0], axes="y"))],
+                None,
+            ),
+            "foot x and rotation z": ([jc.FrameTask(robot, frames[0], axes="x", angular_axes="z")], [], None),
+        }
+    left, right = robot.frame("left_sole"), robot.frame("right_sole")
+    return {
+        "CoM xyz + right sole xyz": (
+            [jc.ComTask(robot, axes="xyz"), jc.FrameTask(robot, right, axes="xyz")],
+            [],
+            left,
+        ),
+        "CoM xy, right sole held (6-D)": (
+            [jc.ComTask(robot, axes="xy")],
+            [jc.Constraint(jc.FrameTask(robot, right, axes="xyz", angular_axes="xyz"))],
+            left,
+        ),
+        "right sole pose + torso rotation": (
+            [
+                jc.FrameTask(robot, right, axes="xyz", angular_axes="xyz"),
+                jc.FrameTask(robot, robot.frame("torso"), axes="", angular_axes="xy"),
+            ],
+            [],
+            left,
+        ),
+        SWITCHING: (
+            [
+                jc.ComTask(robot, axes="xyz"),
+                jc.FrameTask(robot, robot.frame("torso"), axes="", angular_axes="xyz"),
+            ],
+            [],
+            left,
+        ),
+    }
+
+
+SWITCHING = "CoM xyz + torso rotation, support switched"
+"""The task set whose support switches between the soles: no task on a sole, whose rows vanish
+while it is the support (rows of rounding noise, which J^* amplifies by 1/k)."""
+
+
+def _options(robot: jc.Robot, variant: str) -> dict:
+    n = robot.n_joints
+    return {
+        "sr": {},
+        "pseudo": {"inverse": jc.PseudoInverse()},
+        "manipulability": {"inverse": ManipulabilityDamping(w0=10.0, k0=1e-3)},
+        "sigma-min": {"inverse": SigmaMinDamping(epsilon=10.0, k_max=1e-3)},
+        "sdls": {"inverse": SelectivelyDampedLS(T=jc.DEFAULT_T)},
+        "posture + limiter": {
+            "posture_gain": 0.5,
+            "limiter": LyapunovLimiter(K_P=np.full(n, 3000.0), K_D=30.0),
+        },
+        "tight limits": {"limits": _tight_limits(robot)},
+    }[variant]
+
+
+def _tight_limits(robot: jc.Robot) -> JointLimits:
+    limits = JointLimits(robot)
+    q0 = robot.joints(robot.q0)
+    limits.lower[:] = np.minimum(limits.lower, q0 - 0.02)
+    limits.upper[:] = np.maximum(limits.upper, q0 + 0.02)
+    limits.lower[::2], limits.upper[::2] = q0[::2] - 2e-4, q0[::2] + 2e-4  # half the joints at a stop
+    limits.velocity[:] = 0.5
+    return limits
+
+
+VARIANTS = ("sr", "pseudo", "manipulability", "sigma-min", "sdls", "posture + limiter", "tight limits")
+
+
+def _pair(robot: jc.Robot, name: str, variant: str) -> tuple[jc.Compensator, jc.Compensator]:
+    pair = []
+    for backend in ("python", "core"):
+        tasks, constraints, support = task_sets(robot)[name]
+        pair.append(
+            jc.Compensator(
+                robot, tasks, constraints, support=support, backend=backend, **_options(robot, variant)
+            )
+        )
+    return pair[0], pair[1]
+
+
+def _run(comp: jc.Compensator, robot: jc.Robot, seed: int, *, switch: bool) -> list[jc.Correction]:
+    """A loop of 25 samples: noisy measurements, a target set midway, a support switch there and
+    back (``switch``), a reset."""
+    rng = np.random.default_rng(seed)
+    q_t = robot.joints(robot.q0)
+    n = robot.n_joints
+    corrections = []
+    q_a = robot.q0.copy()
+    for k in range(25):
+        q_a[robot.idx_q] = q_t + comp.dq + 0.01 * rng.standard_normal(n)
+        v_a = 0.05 * rng.standard_normal(robot.nv)
+        v_t = 0.01 * rng.standard_normal(n)
+        if k == 10:
+            task = comp.tasks[0]
+            if isinstance(task, jc.FrameTask) and task.has_orientation:
+                placement = robot.frame_placement(q_a, task.frame)
+                task.set_target(pin.SE3(placement.rotation, placement.translation + 0.01))
+            else:
+                task.set_target(task.target + 0.005, np.full(task.dim, 0.01))
+        if k == 12 and comp.constraints:
+            comp.constraints[0].set_velocity(np.full(comp.constraints[0].dim, 1e-3))
+        if k in (15, 17) and switch:
+            comp.set_support(robot.frame("right_sole" if k == 15 else "left_sole"))
+        if k == 20:
+            comp.reset(dq=comp.dq * 0.5)
+        corrections.append(comp.step(q_t=q_t, v_t=v_t, q_a=q_a, v_a=v_a))
+    return corrections
+
+
+def _robot(name: str) -> jc.Robot:
+    return jc.load_robot(name)
+
+
+@pytest.mark.parametrize("robot_name", ROBOTS)
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_backends_agree(robot_name: str, variant: str) -> None:
+    robot = _robot(robot_name)
+    for name in task_sets(robot):
+        python, core = _pair(robot, name, variant)
+        switch = name == SWITCHING
+        runs = zip(_run(python, robot, 1, switch=switch), _run(core, robot, 1, switch=switch))
+        for k, (a, b) in enumerate(runs):
+            where = f"{robot_name}, {name}, {variant}, sample {k}"
+            for field in ("q_d", "v_d", "dq", "qdot_c", "x_err"):
+                np.testing.assert_allclose(
+                    getattr(b, field), getattr(a, field), rtol=0, atol=TOLERANCE, err_msg=f"{where}: {field}"
+                )
+            for field in ("qdot_c_norm", "scale"):
+                assert abs(getattr(b, field) - getattr(a, field)) <= TOLERANCE, f"{where}: {field}"
+            assert b.condition == pytest.approx(a.condition, rel=CONDITION_TOLERANCE), f"{where}: condition"
+        np.testing.assert_allclose(core.dq, python.dq, rtol=0, atol=TOLERANCE)
+        np.testing.assert_allclose(core.singular_values(), python.singular_values(), rtol=0, atol=1e-10)
+        assert core.tasks[0].target == pytest.approx(python.tasks[0].target, abs=TOLERANCE)
+
+
+def _failure(comp: jc.Compensator, **inputs) -> tuple[type, str, np.ndarray]:
+    dq = comp.dq
+    with pytest.raises(jc.JacompError) as info:
+        comp.step(**inputs)
+    np.testing.assert_array_equal(comp.dq, dq)  # nothing changed
+    return type(info.value), str(info.value), dq
+
+
+def test_backends_fail_alike() -> None:
+    robot = _robot("scara4")
+    q_t, zero = robot.joints(robot.q0), np.zeros(robot.n_joints)
+    q_a = robot.q0 + 0.01
+    cases = {
+        "NaN": {"q_t": q_t, "v_t": zero, "q_a": np.where(np.arange(robot.nq) == 1, np.nan, q_a), "v_a": zero},
+        "shape": {"q_t": q_t[:2], "v_t": zero, "q_a": q_a, "v_a": zero},
+        "complex": {"q_t": q_t + 0j, "v_t": zero, "q_a": q_a, "v_a": zero},
+        "beyond a limit": {"q_t": q_t + 10.0, "v_t": zero, "q_a": q_a, "v_a": zero},
+        "list inputs, fine": None,
+    }
+    for variant_limits in ("scale", "raise"):
+        results = []
+        for backend in ("python", "core"):
+            foot = jc.FrameTask(robot, "foot", axes="xy")
+            limits = JointLimits(robot, policy=variant_limits)
+            limits.velocity[:] = 1e-9 if variant_limits == "raise" else limits.velocity
+            comp = jc.Compensator(robot, [foot], limits=limits, backend=backend)
+            outcome = []
+            for inputs in cases.values():
+                if inputs is None:
+                    if variant_limits == "raise":
+                        foot.set_target([1.5, 0.2])
+                        outcome.append(
+                            _failure(comp, q_t=list(q_t), v_t=list(zero), q_a=list(q_a), v_a=list(zero))[:2]
+                        )
+                    else:
+                        outcome.append(
+                            comp.step(q_t=list(q_t), v_t=list(zero), q_a=list(q_a), v_a=list(zero)).q_d
+                        )
+                    continue
+                outcome.append(_failure(comp, **inputs)[:2])
+                assert foot.target is None  # a failed first step captures nothing
+            results.append(outcome)
+        for a, b in zip(*results):
+            if isinstance(a, np.ndarray):
+                np.testing.assert_allclose(b, a, rtol=0, atol=TOLERANCE)
+            else:
+                assert b == a
+
+
+def test_singular_jacobian_alike() -> None:
+    robot = _robot("scara4")
+    q = robot.q0.copy()
+    q[robot.idx_q] = 0.0  # stretched: the foot's Jacobian loses rank
+    messages = []
+    for backend in ("python", "core"):
+        comp = jc.Compensator(
+            robot, [jc.FrameTask(robot, "foot", axes="xy")], inverse=jc.PseudoInverse(), backend=backend
+        )
+        with pytest.raises(jc.SingularJacobian) as info:
+            comp.step(q_t=robot.joints(q), v_t=np.zeros(robot.n_joints), q_a=q, v_a=np.zeros(robot.nv))
+        messages.append(info.value.limit)
+    assert messages[0] == messages[1]
+
+
+def test_core_refuses_what_it_cannot_compute() -> None:
+    robot = _robot("scara4")
+
+    class Custom(jc.SRInverse):
+        pass
+
+    with pytest.raises(jc.InvalidParameter, match="no equivalent"):
+        jc.Compensator(robot, [jc.FrameTask(robot, "foot", axes="xy")], inverse=Custom(), backend="core")
+    with pytest.raises(jc.InvalidParameter, match="backend must be"):
+        jc.Compensator(robot, [jc.FrameTask(robot, "foot", axes="xy")], backend="fortran")
