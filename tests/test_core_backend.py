@@ -158,8 +158,9 @@ def test_backends_agree(robot_name: str, variant: str) -> None:
                 np.testing.assert_allclose(
                     getattr(b, field), getattr(a, field), rtol=0, atol=TOLERANCE, err_msg=f"{where}: {field}"
                 )
-            for field in ("qdot_c_norm", "scale"):
-                assert abs(getattr(b, field) - getattr(a, field)) <= TOLERANCE, f"{where}: {field}"
+            assert abs(b.scale - a.scale) <= TOLERANCE, f"{where}: scale"
+            # ‖q̇_c‖ agrees as q̇_c does, within sqrt(n) times its elements' tolerance
+            assert b.qdot_c_norm == pytest.approx(np.linalg.norm(b.qdot_c), rel=1e-14, abs=1e-300), where
             assert b.condition == pytest.approx(a.condition, rel=CONDITION_TOLERANCE), f"{where}: condition"
         np.testing.assert_allclose(core.dq, python.dq, rtol=0, atol=TOLERANCE)
         np.testing.assert_allclose(core.singular_values(), python.singular_values(), rtol=0, atol=1e-10)

@@ -1,4 +1,6 @@
-// The cost of one compensator step in C++ (µs, median over batches), for benchmarks/step.py.
+// The cost of one compensator step in C++ (µs of the thread's CPU time, median over batches of
+// 50 steps: the machine may be shared, and wall time would count a preempted batch), for
+// benchmarks/step.py.
 //
 //   jacomp_bench_step CASE_FILE
 //
@@ -7,7 +9,7 @@
 // `q_t VALUES...`, `q_a VALUES...` (joint space and configuration), `runs N`. It prints
 // `step_us <median>` and the first correction's q_d, for a check against the Python step.
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -22,6 +24,13 @@ using namespace jacomp;
 
 namespace
 {
+  double thread_seconds()
+  {
+    timespec now;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+    return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+  }
+
   Eigen::VectorXd read_values(std::istringstream & line)
   {
     std::vector<double> values;
@@ -94,11 +103,10 @@ int main(int argc, char ** argv)
     std::vector<double> samples;
     for (int b = 0; b < std::max(1, runs / batch); ++b)
     {
-      const auto start = std::chrono::steady_clock::now();
+      const double start = thread_seconds();
       for (int k = 0; k < batch; ++k)
         compensator.step(q_t, v_t, q_a, v_a);
-      const std::chrono::duration<double, std::micro> elapsed = std::chrono::steady_clock::now() - start;
-      samples.push_back(elapsed.count() / batch);
+      samples.push_back((thread_seconds() - start) * 1e6 / batch);
     }
     std::nth_element(samples.begin(), samples.begin() + samples.size() / 2, samples.end());
     std::printf("step_us %.4f\nrows %ld\nq_d", samples[samples.size() / 2], static_cast<long>(compensator.stack().m()));

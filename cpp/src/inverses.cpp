@@ -34,8 +34,9 @@ namespace jacomp
     double sign_of(double x) { return x >= 0.0 ? 1.0 : -1.0; }
   } // namespace
 
-  void GramSolver::resize(Eigen::Index m)
+  void GramSolver::resize(Eigen::Index m, Eigen::Index n)
   {
+    Jt_ = Eigen::MatrixXd::Zero(n, m);
     G_ = Eigen::MatrixXd::Zero(m, m);
     x_ = Eigen::VectorXd::Zero(m);
     v_ = Eigen::VectorXd::Zero(m);
@@ -149,8 +150,15 @@ namespace jacomp
     Eigen::Ref<Eigen::VectorXd> y)
   {
     const Eigen::Index m = J.rows();
-    G_.noalias() = J * J.transpose();
-    G_.diagonal().array() += k;
+    // G = J J^T + k I from dot products of J's rows, contiguous in a copy of J^T: for these few
+    // rows cheaper than a general matrix product
+    Jt_ = J.transpose();
+    for (Eigen::Index j = 0; j < m; ++j)
+    {
+      for (Eigen::Index i = 0; i <= j; ++i)
+        G_(i, j) = G_(j, i) = Jt_.col(i).dot(Jt_.col(j));
+      G_(j, j) += k;
+    }
     double norm = 0.0; // dlange('1'): the largest absolute column sum
     for (Eigen::Index j = 0; j < m; ++j)
       norm = std::max(norm, G_.col(j).cwiseAbs().sum());
@@ -175,9 +183,9 @@ namespace jacomp
       throw std::invalid_argument("max_condition must be a finite positive number");
   }
 
-  void PseudoInverse::resize(Eigen::Index m, Eigen::Index)
+  void PseudoInverse::resize(Eigen::Index m, Eigen::Index n)
   {
-    gram_.resize(m);
+    gram_.resize(m, n);
     y_ = Eigen::VectorXd::Zero(m);
   }
 
@@ -208,9 +216,9 @@ namespace jacomp
       throw std::invalid_argument("k (SR-inverse weighting) must be a finite number >= 0");
   }
 
-  void SRInverse::resize(Eigen::Index m, Eigen::Index)
+  void SRInverse::resize(Eigen::Index m, Eigen::Index n)
   {
-    gram_.resize(m);
+    gram_.resize(m, n);
     y_ = Eigen::VectorXd::Zero(m);
   }
 

@@ -92,8 +92,7 @@ namespace jacomp
     x_err_ = Eigen::VectorXd::Zero(m_t_);
     xdot_d_ = Eigen::VectorXd::Zero(m_t_);
     xdot_a_ = Eigen::VectorXd::Zero(m_t_);
-    base_map_ = Eigen::MatrixXd::Zero(FLOATING_BASE_NV, joints_.n);
-    support_columns_ = Eigen::VectorXd::Zero(joints_.n);
+    support_columns_ = Eigen::VectorXi::Zero(joints_.n);
     if (joints_.floating_base && support < 0)
       throw std::invalid_argument("a floating base needs the support frame held by the ground");
     if (set_support(support) != Status::OK)
@@ -107,16 +106,11 @@ namespace jacomp
       return frame_id < 0 ? Status::OK : Status::INVALID_ARGUMENT;
     if (frame_id < 0 || frame_id >= static_cast<int>(model_.nframes))
       return Status::INVALID_ARGUMENT;
-    // -1 on the joints that move the support frame (those supporting its joint), 0 elsewhere
-    support_columns_.setZero();
+    // the joints that move the support frame (those supporting its joint), in the joint space
+    support_columns_count_ = 0;
     for (const auto joint : model_.supports[model_.frames[frame_id].parentJoint])
-    {
       if (joint > 1) // not the universe nor the free-flyer
-      {
-        const Eigen::Index start = model_.joints[joint].idx_v() - FLOATING_BASE_NV;
-        support_columns_.segment(start, model_.joints[joint].nv()).setConstant(-1.0);
-      }
-    }
+        support_columns_[support_columns_count_++] = model_.joints[joint].idx_v() - FLOATING_BASE_NV;
     support_ = frame_id;
     return Status::OK;
   }
@@ -182,13 +176,15 @@ namespace jacomp
 
   void TaskStack::eliminate_base()
   {
-    // S_b^-1 = Ad(bMo) for a free-flyer; S is data.J on the joints supporting the frame, so
-    // J = J_full P with P = [-S_b^-1 S_j; I]
+    // S_b^-1 = Ad(bMo) for a free-flyer; S is data.J on the joints supporting the frame (zero
+    // elsewhere), so J = J_full P with P = [-S_b^-1 S_j; I]: only the support's columns change
     const Eigen::Matrix<double, 6, 6> base_action = data_.oMi[1].inverse().toActionMatrix();
-    base_map_.noalias() = base_action * data_.J.rightCols(joints_.n);
-    for (Eigen::Index j = 0; j < joints_.n; ++j)
-      base_map_.col(j) *= support_columns_[j];
     J_ = J_full_.rightCols(joints_.n);
-    J_.noalias() += J_full_.leftCols<FLOATING_BASE_NV>() * base_map_;
+    for (int c = 0; c < support_columns_count_; ++c)
+    {
+      const int j = support_columns_[c];
+      const Eigen::Matrix<double, 6, 1> base_velocity = -(base_action * data_.J.col(FLOATING_BASE_NV + j));
+      J_.col(j).noalias() += J_full_.leftCols<FLOATING_BASE_NV>() * base_velocity;
+    }
   }
 } // namespace jacomp

@@ -32,7 +32,8 @@ namespace jacomp
   class GramSolver
   {
   public:
-    void resize(Eigen::Index m);
+    /// Preallocate for J of shape (m, n).
+    void resize(Eigen::Index m, Eigen::Index n);
     /// cond(G) estimate; y (m) holds G^-1 rhs when it is finite.
     double solve(
       const Eigen::Ref<const Eigen::MatrixXd> & J,
@@ -44,7 +45,7 @@ namespace jacomp
     bool factor();                         // upper Cholesky G = U^T U in place, as dpotrf
     void apply_inverse(Eigen::VectorXd & x) const; // x := G^-1 x
     double inverse_norm_estimate();        // ‖G^-1‖_1, as dlacn2
-    Eigen::MatrixXd G_;
+    Eigen::MatrixXd Jt_, G_;
     Eigen::VectorXd x_, v_;
     Eigen::VectorXi sign_;
   };

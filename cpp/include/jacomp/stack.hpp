@@ -79,9 +79,10 @@ namespace jacomp
     std::vector<int> frame_ids_;
     bool needs_com_ = false, damped_ = false, targets_ready_ = false;
     Eigen::Index m_t_ = 0, m_c_ = 0;
-    int support_ = -1;
+    int support_ = -1, support_columns_count_ = 0;
     Eigen::VectorXd gain_p_, gain_d_;
-    Eigen::MatrixXd J_full_, J_, base_map_;
-    Eigen::VectorXd rhs_, x_err_, xdot_d_, xdot_a_, support_columns_;
+    Eigen::MatrixXd J_full_, J_;
+    Eigen::VectorXd rhs_, x_err_, xdot_d_, xdot_a_;
+    Eigen::VectorXi support_columns_; ///< the joint-space columns of the support's joints (the first count)
   };
 } // namespace jacomp
