@@ -41,7 +41,7 @@ def _reject_type(value: object, name: str, what: str) -> None:
         or (isinstance(value, np.ndarray) and not np.issubdtype(value.dtype, np.number))
     ):
         raise InvalidParameter(f"{name}: expected {what}, got {value!r}")
-    if np.iscomplexobj(value):
+    if np.iscomplexobj(value):  # type: ignore[arg-type]
         raise InvalidParameter(f"{name}: expected {what}, got complex values {value!r}")
 
 

@@ -104,15 +104,15 @@ def staged_files(targets: Iterable[str | Path]) -> Iterator[dict[Path, Path]]:
     targets, with SIGINT and SIGTERM held back meanwhile; when it fails (an error, Ctrl-C)
     no target changes. Yields {target: temporary path}; a target the block did not write is
     left as it was."""
-    targets = [Path(t) for t in targets]
+    paths_out = [Path(t) for t in targets]
     stages: dict[Path, Path] = {}
     try:
-        for target in targets:
+        for target in paths_out:
             check_writable(target)
-        for parent in {t.parent for t in targets}:
+        for parent in {t.parent for t in paths_out}:
             parent.mkdir(parents=True, exist_ok=True)
             stages[parent] = Path(tempfile.mkdtemp(dir=parent, prefix=".jacomp-staging-"))
-        paths = {t: stages[t.parent] / t.name for t in targets}
+        paths = {t: stages[t.parent] / t.name for t in paths_out}
         yield paths
         written = [(t, p) for t, p in paths.items() if p.is_file()]
         for target, _ in written:  # again, just before the moves: all of them, or none

@@ -9,7 +9,7 @@ import sys
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn, cast, get_args
+from typing import TYPE_CHECKING, Any, NoReturn, cast, get_args
 
 from . import __version__
 from ._validation import MAX_K
@@ -26,7 +26,7 @@ from .errors import (
 if TYPE_CHECKING:  # the commands import what they use when they run: a quick --help
     from .experiments.scara import Experiment, ScaraSettings
     from .models import Robot
-    from .sim import ModelErrors, MujocoPlant, SimulationLog
+    from .sim import JointPD, ModelErrors, MujocoPlant, SimulationLog
     from .sim.playback import Playback
     from .trajectory.files import Trajectory
     from .trajectory.footsteps import GaitParameters
@@ -304,7 +304,7 @@ def _write_gif(robot: Robot, log: SimulationLog, path: Path, *, period: float) -
         return None
 
 
-def _check_pd_timestep(robot, pd, plant) -> None:
+def _check_pd_timestep(robot: Robot, pd: JointPD, plant: MujocoPlant) -> None:
     """Refuse PD gains the simulation cannot integrate: the joint servo is explicit in the
     physics step dt, so the joint with the smallest inertia M_jj (with its armature) oscillates
     at ω = sqrt(K_P / M_jj) and the step is stable only for ω dt < 2 and K_D dt / M_jj < 2
@@ -744,7 +744,7 @@ class _NegativeNumber:
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (``jacomp: error: ...``) instead of usage and exit."""
 
-    def __init__(self, *args, **kwargs) -> None:
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NegativeNumber()  # type: ignore[assignment]
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
-from typing import Literal, NamedTuple
+from typing import Literal, NamedTuple, NoReturn
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -181,13 +181,13 @@ class Compensator:
             if np.iscomplexobj(value):
                 raise NonFiniteValue(f"{name}: complex values are not configurations or velocities")
         try:
-            q_t, v_t = np.asarray(q_t, dtype=np.float64), np.asarray(v_t, dtype=np.float64)
-            q_a, v_a = np.asarray(q_a, dtype=np.float64), np.asarray(v_a, dtype=np.float64)
+            qt, vt = np.asarray(q_t, dtype=np.float64), np.asarray(v_t, dtype=np.float64)
+            qa, va = np.asarray(q_a, dtype=np.float64), np.asarray(v_a, dtype=np.float64)
         except (TypeError, ValueError):
             self._raise_not_numbers(q_t, v_t, q_a, v_a)
-        if (q_t.shape, v_t.shape, q_a.shape, v_a.shape) != self._input_shapes:  # one test for all
-            self._raise_shape_mismatch(q_t, v_t, q_a, v_a)
-        self._q_t[...], self._v_t[...], self._q_a[...], self._v_a[...] = q_t, v_t, q_a, v_a
+        if (qt.shape, vt.shape, qa.shape, va.shape) != self._input_shapes:  # one test for all
+            self._raise_shape_mismatch(qt, vt, qa, va)
+        self._q_t[...], self._v_t[...], self._q_a[...], self._v_a[...] = qt, vt, qa, va
         if not _all_bounded(self._inputs):  # one test for all the inputs, in one buffer
             self._raise_out_of_range()
         if self.robot.floating_base:
@@ -258,12 +258,13 @@ class Compensator:
             if array.shape != out.shape:
                 raise ShapeMismatch(f"{name}: expected {out.size} values, got shape {array.shape}")
 
-    def _raise_not_numbers(self, *inputs: ArrayLike) -> None:
+    def _raise_not_numbers(self, *inputs: ArrayLike) -> NoReturn:
         for name, value in zip(_INPUT_NAMES, inputs):
             try:
                 np.asarray(value, dtype=np.float64)
             except (TypeError, ValueError):
                 raise ShapeMismatch(f"{name}: expected a vector of numbers, got {value!r}") from None
+        raise ShapeMismatch("q_t, v_t, q_a, v_a: expected vectors of numbers")
 
     def _raise_out_of_range(self) -> None:
         for name, array in zip(_INPUT_NAMES, self._input_buffers):

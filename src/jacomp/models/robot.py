@@ -269,11 +269,12 @@ def _check_tree(root: ET.Element, where: str) -> None:
         if parent is None or child is None:
             continue  # urdfdom names what is missing
         name, link = joint.get("name"), child.get("link")
+        link = str(link)
         if link in parent_of:
             raise RobotModelError(
                 f"{where}: link {link!r} is the child of two joints, {parent_of[link][0]!r} and {name!r}"
             )
-        parent_of[link] = (name, parent.get("link"))
+        parent_of[link] = (str(name), str(parent.get("link")))
     for start in parent_of:
         seen, link = [start], start
         while link in parent_of:
