@@ -198,6 +198,8 @@ class CoreBackend:
         if status in (core.Status.NON_FINITE_INPUT, core.Status.NON_FINITE_RESULT):
             for buffer, value in zip(compensator._input_buffers, inputs):
                 buffer[...] = value
+            if status == core.Status.NON_FINITE_INPUT:
+                compensator._raise_out_of_range()  # the Python path's message for its inputs
             compensator._raise_non_finite()
         failure = self.core.failure
         if status == core.Status.REFERENCE_BEYOND_LIMIT:
