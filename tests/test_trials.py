@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 from scipy.stats import binomtest
 
+import jacomp as jc
 from jacomp.cli import main
 from jacomp.errors import CampaignMismatch, ConfigError, ResultsFormatError
 from jacomp.trials import (
@@ -344,3 +345,16 @@ def test_the_documented_example_and_the_shipped_campaigns_are_valid():
     for path in sorted((root / "examples" / "trials").glob("*.toml")):
         campaign = parse_campaign(path.read_text(), path=path)
         assert campaign.reference is not None and campaign.levels
+
+
+def test_a_campaigns_gains_are_set_over_the_robots(tmp_path):
+    text = CAMPAIGN.replace('robot = "biped17"', 'robot = "talos"', 1).replace(
+        'feedback = "zmp"', 'feedback = "zmp"\ngains = {landing_gain = 5.0}', 1
+    )
+    controller = parse(text, tmp_path).controller("zmp")
+    assert controller.gains == (("landing_gain", 5.0),)
+    gains = controller.feedback_gains(jc.load_robot("talos"))
+    assert gains.landing_gain == 5.0
+    assert gains.offset_limit == 0.05  # Talos's [walking], not the class default (0.03)
+    with pytest.raises(ConfigError, match="attitude_gain > 0"):
+        parse(text.replace("landing_gain = 5.0", "attitude_damping = 0.3"), tmp_path)

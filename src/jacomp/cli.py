@@ -359,6 +359,8 @@ def _walker(
             "offset_limit",
             "posture_gain",
             "landing_gain",
+            "attitude_gain",
+            "attitude_damping",
         )
         if getattr(args, name) is not None
     }
@@ -917,6 +919,12 @@ def _parser_play(sub: _Commands) -> None:
     play.add_argument("--posture-gain", type=_number(0.0, 1e3), help="null-space return of Δq to zero, 1/s")
     play.add_argument(
         "--landing-gain", type=_number(0.0, 1e3), help="swing sole landing attitude gain, 1/s (0: off)"
+    )
+    play.add_argument(
+        "--attitude-gain", type=_number(0.0, 1e3), help="body attitude (IMU tilt) task gain K_A, 1/s (0: off)"
+    )
+    play.add_argument(
+        "--attitude-damping", type=_number(0.0, 1e3), help="body attitude damping D_A on the gyroscope"
     )
     play.add_argument(
         "--ground-truth",

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Literal, get_args
 
 from ..errors import ConfigError, InvalidParameter, JacompError
-from ..models import builtin_robots
+from ..models import Robot, builtin_robots
 from ..trajectory.database import open_database
 from ..trajectory.footsteps import GaitParameters
 from ..walking import FEEDBACKS, Feedback, FeedbackGains, StepAdjustment
@@ -57,10 +57,15 @@ class Controller:
     kind: ControllerKind
     feedback: Feedback | None = None
     """The compensator's feedback law (None: its default)."""
-    gains: FeedbackGains | None = None
-    """None: the compensator's default gains."""
+    gains: tuple[tuple[str, float], ...] = ()
+    """`FeedbackGains` fields set by the campaign, over the robot description's gains
+    (`FeedbackGains.for_robot`); empty: the compensator's default gains."""
     stepping: StepAdjustment | None = None
     """Step adjustment of the compensator (`jacomp.walking.StepAdjustment`), None: none."""
+
+    def feedback_gains(self, robot: Robot) -> FeedbackGains:
+        """The compensator's gains on ``robot``: its description's, then the campaign's."""
+        return FeedbackGains.for_robot(robot, **dict(self.gains))
 
 
 @dataclass(frozen=True)
@@ -198,11 +203,14 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
         name = table.text("name")
         if any(c.name == name for c in controllers):
             raise table.error("name", f"controller {name!r} is named twice")
-        feedback, gains, stepping = None, None, None
+        feedback, stepping = None, None
+        gains: tuple[tuple[str, float], ...] = ()
         if kind == "compensated":
             stepping = _dataclass_table(table.table("stepping"), StepAdjustment)
             feedback = table.text("feedback", default=None, choices=FEEDBACKS)
-            gains = _dataclass_table(table.table("gains"), FeedbackGains)
+            chosen = _dataclass_table(table.table("gains"), FeedbackGains)
+            if chosen is not None:  # validated with the class's defaults, applied over the robot's
+                gains = tuple((key, getattr(chosen, key)) for key in table.table("gains").data)
         controllers.append(Controller(name, kind, feedback, gains, stepping))
     return tuple(controllers)
 

@@ -73,13 +73,12 @@ def run_trial(campaign: Campaign, task: TrialTask) -> TrialRecord:
     plant = MujocoPlant(setup.robot, errors=draw.errors)
     walker, sensors = None, None
     if controller.kind == "compensated":
-        options = {
-            "feedback": controller.feedback,
-            "gains": controller.gains,
-            "stepping": controller.stepping,
-        }
         walker = WalkingCompensator(
-            setup.robot, setup.trajectory, **{k: v for k, v in options.items() if v is not None}
+            setup.robot,
+            setup.trajectory,
+            feedback=controller.feedback,
+            gains=controller.feedback_gains(setup.robot),
+            stepping=controller.stepping,
         )
         sensors = Sensors(plant, T=setup.trajectory.period, model=draw.sensors, seed=draw.noise_seed)
     try:
@@ -104,6 +103,11 @@ def check_campaign(campaign: Campaign) -> Setup:
         raise ConfigError(path, "walk", str(exc)) from None
     except JacompError as exc:
         raise ConfigError(path, "robot", str(exc)) from None
+    for controller in campaign.controllers:  # the campaign's gains over the robot's
+        try:
+            controller.feedback_gains(setup.robot)
+        except JacompError as exc:
+            raise ConfigError(path, f"controllers[{controller.name}].gains", str(exc)) from None
     checks: list[tuple[str, ErrorLevel, TrialTask]] = [
         (f"levels[{level.name}]", level, TrialTask("trial", level.name, 0, "")) for level in campaign.levels
     ]

@@ -29,9 +29,10 @@ from ..inverses import Inverse, SRInverse
 from ..models.robot import Robot
 from ..sim.sensors import Measurement
 from ..support import sole_corners
-from ..tasks import ComTask, Constraint, FrameTask
+from ..tasks import ComTask, Constraint, FrameTask, Task
 from ..trajectory.files import Trajectory
 from ..trajectory.footsteps import SIDES
+from .attitude import BodyAttitude
 from .estimator import RobotState, StateEstimator
 from .feedback import (
     Feedback,
@@ -145,7 +146,9 @@ class WalkingCompensator:
         self.estimator = StateEstimator(robot) if estimator is None else estimator
         self._soles = tuple(robot.frame(f"{side}_sole") for side in SIDES)
         inverse = SRInverse() if inverse is None else inverse
+        configurations = trajectory.configurations(robot)
         self._com_tasks = []
+        self._attitudes: list[BodyAttitude] = []
         self._compensators = []
         self._constraints = []
         for stance in (0, 1):
@@ -153,10 +156,14 @@ class WalkingCompensator:
             other = Constraint(FrameTask(robot, self._soles[1 - stance], axes="xyz", angular_axes="xyz"))
             self._com_tasks.append(com)
             self._constraints.append(other)
+            tasks: list[Task] = [com]
+            if self.gains.attitude_gain > 0.0:
+                self._attitudes.append(BodyAttitude(robot, configurations, self.gains))
+                tasks.append(self._attitudes[-1].task)
             self._compensators.append(
                 Compensator(
                     robot,
-                    [com],
+                    tasks,
                     [other],
                     T=self.T,
                     inverse=inverse,
@@ -165,7 +172,7 @@ class WalkingCompensator:
                 )
             )
         self._stance = int(self.plan.support[0])
-        self._q0 = trajectory.configurations(robot)[0]
+        self._q0 = configurations[0]
         self._data = robot.model.createData()
         self._sole_ids = tuple(robot.frame_id(frame) for frame in self._soles)
         self._q_model = self._q0.copy()
@@ -251,6 +258,8 @@ class WalkingCompensator:
         self._com_tasks[stance].set_target(
             state.com[:2] + shortfall + reference.offset, reference.com_velocity
         )
+        if self._attitudes:
+            self._attitudes[stance].set_target(k, state.q)
         dcm = state.com[:2] + state.com_velocity[:2] / plan.omega
         offset, offset_rate = self._swing_offset(
             stance, k, self._dcm_disturbance(stance, dcm, commanded, state), state.soles[stance]

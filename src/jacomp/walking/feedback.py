@@ -117,6 +117,10 @@ class FeedbackGains:
     """Rate at which Δq returns to zero in the null space of the stack, 1/s."""
     landing_gain: float = 0.0
     """K_L of the swing sole's landing attitude (`jacomp.walking.landing`), 1/s; 0: off."""
+    attitude_gain: float = 0.0
+    """K_A of the body attitude task (`jacomp.walking.attitude`), 1/s; 0: off."""
+    attitude_damping: float = 0.0
+    """D_A of the body attitude task on the gyroscope's rate (dimensionless); needs K_A > 0."""
 
     @classmethod
     def for_robot(cls, robot: Robot, **overrides: float) -> FeedbackGains:
@@ -146,8 +150,21 @@ class FeedbackGains:
 
     def __post_init__(self) -> None:
         positive(self.gain_p, "gain_p (Gamma_P, 1/s)")
-        for name in ("gain_d", "gain_dcm", "offset_limit", "posture_gain", "landing_gain"):
+        for name in (
+            "gain_d",
+            "gain_dcm",
+            "offset_limit",
+            "posture_gain",
+            "landing_gain",
+            "attitude_gain",
+            "attitude_damping",
+        ):
             non_negative(getattr(self, name), name)
+        if self.attitude_damping > 0.0 and self.attitude_gain == 0.0:
+            raise InvalidParameter(
+                f"attitude_damping = {self.attitude_damping:g} needs the attitude task on: "
+                "set attitude_gain > 0"
+            )
         for name in ("learning_rate", "lateral_learning_rate"):
             rate = non_negative(getattr(self, name), name)
             if rate > 1.0:
