@@ -40,10 +40,10 @@ def main() -> None:
     walk = generate_gait(
         robot, GaitParameters(steps=8, length=0.1, duration=0.8, double_support=0.2)
     ).trajectory
-    n = round(10.0 / walk.period)
+    n = round(10.0 / walk.T)
     plan = {k: v[:n] for k, v in walk.plan.items()}
     walk = Trajectory(t=walk.t[:n], joint_names=walk.joint_names, q=walk.q[:n], base=walk.base[:n], plan=plan)
-    print(f"Talos walk: {len(walk)} samples at {walk.period * 1e3:g} ms ({walk.duration:.1f} s)")
+    print(f"Talos walk: {len(walk)} samples at {walk.T * 1e3:g} ms ({walk.duration:.1f} s)")
     print(f"k = {DEFAULT_K_VALUES}")
     for task_set in ("com:xy,swing_sole:xyz", "com:xyz,swing_sole:xyz/xyz"):
         times, with_damping = [], []

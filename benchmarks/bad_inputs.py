@@ -350,7 +350,7 @@ def cli_option_cases(cases: Cases, f: dict[str, Path]) -> None:
             ]
         ],
         *[(onset, o, e) for o, e in [("--upper", None), ("--seeds", None), ("--iterations", None)]],
-        *[(analyze, o, e) for o, e in [("--k", "-1"), ("--gamma-budget", None), ("--period", "0")]],
+        *[(analyze, o, e) for o, e in [("--k", "-1"), ("--gamma-budget", None), ("--T", "0")]],
         *[
             (["stability"], o, e)
             for o, e in [
@@ -423,8 +423,8 @@ def cli_option_cases(cases: Cases, f: dict[str, Path]) -> None:
             120,
         ),
         (
-            "analyze --period 1e-6 (in range: a million samples)",
-            [*analyze, "--period", "1e-6"],
+            "analyze --T 1e-6 (in range: a million samples)",
+            [*analyze, "--T", "1e-6"],
             ("period",),
             (),
             12,

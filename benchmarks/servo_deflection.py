@@ -39,7 +39,7 @@ def derivatives(robot: jc.Robot, q: NDArray[np.float64], T: float) -> tuple[NDAr
 def joint_torques(robot: jc.Robot, trajectory: Trajectory) -> NDArray[np.float64]:
     """τ (N, n) of the planned motion with the ground wrench on the planned contacts."""
     plan, q = trajectory.plan, trajectory.configurations(robot)
-    v, a = derivatives(robot, q, trajectory.period)
+    v, a = derivatives(robot, q, trajectory.T)
     model, data = robot.model, robot.model.createData()
     soles = {side: robot.frame_id(robot.frame(f"{side}_sole")) for side in SIDES}
     armature = robot.control.armature if robot.control else 0.0

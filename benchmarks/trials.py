@@ -53,7 +53,7 @@ def per_sample(robot, trajectory, *, compensated: bool) -> float:
     for _ in range(3):
         plant = MujocoPlant(robot)
         walker = WalkingCompensator(robot, trajectory, feedback="zmp") if compensated else None
-        sensors = Sensors(plant, T=trajectory.period) if compensated else None
+        sensors = Sensors(plant, T=trajectory.T) if compensated else None
         result = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker, sensors=sensors)
         best = min(best, result.wall / len(result.log))
     return best

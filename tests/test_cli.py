@@ -207,6 +207,17 @@ def test_gain_options_have_the_tasks_names_and_keep_the_former_ones():
     assert "--gamma-p" not in parser._subparsers._group_actions[0].choices["stability"].format_help()
 
 
+def test_the_sample_period_option_is_T_and_keeps_its_former_name():
+    from jacomp.cli import build_parser
+
+    parser = build_parser()
+    analyze = ["analyze", "biped17", "w.csv"]
+    new, old = (parser.parse_args([*analyze, option, "0.004"]) for option in ("--T", "--period"))
+    assert new.T == old.T == 0.004
+    assert parser.parse_args(["stability", "--T", "0.002"]).T == 0.002
+    assert "--period" not in parser._subparsers._group_actions[0].choices["analyze"].format_help()
+
+
 @pytest.mark.parametrize(
     "args",
     [
@@ -247,8 +258,8 @@ def test_analyze_k_values_and_resampling_are_bounded(tmp_path, capsys):
     assert main(["db", "select", "--length", "0.04", "-o", str(trajectory)]) == 0
     assert main(["analyze", "biped17", str(trajectory), "--k", "0,1e300", "-o", str(tmp_path / "r")]) == 2
     assert "--k: 1e+300 is outside its valid range" in capsys.readouterr().err
-    assert main(["analyze", "biped17", str(trajectory), "--period", "1e-6", "-o", str(tmp_path / "r")]) == 2
-    assert "--period 1e-06" in capsys.readouterr().err
+    assert main(["analyze", "biped17", str(trajectory), "--T", "1e-6", "-o", str(tmp_path / "r")]) == 2
+    assert "--T 1e-06" in capsys.readouterr().err
 
 
 def test_play_refuses_gains_the_loops_cannot_integrate(tmp_path, capsys):

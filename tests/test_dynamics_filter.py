@@ -41,7 +41,7 @@ def test_filter_reduces_the_multibody_zmp_residual(gaits):
     assert after.worst < before.worst / WORST_FACTOR
     # the recorded residual is that of the trajectory itself, against the planner's ZMP
     trajectory = filtered.trajectory
-    zmp = multibody_zmp(robot, trajectory.configurations(robot), trajectory.period)
+    zmp = multibody_zmp(robot, trajectory.configurations(robot), trajectory.T)
     planned = np.column_stack([trajectory.plan["plan_zmp_x"], trajectory.plan["plan_zmp_y"]])
     assert zmp_residual(zmp, planned) == pytest.approx(after)
     np.testing.assert_array_equal(planned, plain.samples.zmp)  # the ZMP plan is not changed

@@ -29,7 +29,7 @@ def walk(request):
 def test_walk_is_sampled_at_4ms_with_its_plan(walk):
     robot, gait = walk
     trajectory = gait.trajectory
-    assert trajectory.period == pytest.approx(0.004)
+    assert trajectory.T == pytest.approx(0.004)
     assert trajectory.joint_names == robot.joint_names
     assert gait.ik_residual < 1e-6
     assert {"plan_com_x", "plan_zmp_y", "plan_left_sole_z", "plan_support"} <= set(trajectory.plan)
@@ -55,7 +55,7 @@ def test_walk_passes_the_check(walk):
 def test_multibody_zmp_follows_the_plan(walk):
     robot, gait = walk
     trajectory = gait.trajectory
-    zmp = multibody_zmp(robot, trajectory.configurations(robot), trajectory.period)
+    zmp = multibody_zmp(robot, trajectory.configurations(robot), trajectory.T)
     planned = np.column_stack([trajectory.plan["plan_zmp_x"], trajectory.plan["plan_zmp_y"]])
     error = np.linalg.norm(zmp - planned, axis=1)
     assert np.median(error) < 1e-3  # the dynamics filter corrects the cart-table plan

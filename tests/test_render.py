@@ -11,7 +11,7 @@ def test_rendering_without_a_usable_backend_says_what_to_install(scara, tmp_path
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.setattr(gl_context, "_MUJOCO_GL", "glfw")
     with pytest.raises(RenderingUnavailable, match="MUJOCO_GL=osmesa"):
-        render_gif(MujocoPlant(scara), np.tile(scara.q0, (3, 1)), tmp_path / "a.gif", period=0.04)
+        render_gif(MujocoPlant(scara), np.tile(scara.q0, (3, 1)), tmp_path / "a.gif", T=0.04)
     assert not (tmp_path / "a.gif").exists()
 
 
@@ -21,7 +21,7 @@ def test_render_gif_frames(talos, tmp_path):
     frames = np.tile(talos.q0, (8, 1))
     frames[:, 2] += np.linspace(0.0, 0.3, 8)  # the robot rises: every frame differs
     try:
-        path = render_gif(plant, frames, tmp_path / "t.gif", period=0.04, fps=12.5)
+        path = render_gif(plant, frames, tmp_path / "t.gif", T=0.04, fps=12.5)
     except RenderingUnavailable as exc:
         pytest.skip(str(exc))
     from PIL import Image

@@ -196,7 +196,7 @@ def test_metadata_keys_are_read_and_free_comments_ignored(tmp_path):
     )
     trajectory = read_trajectory(path)
     assert trajectory.metadata == {"robot": "biped17", "period": "0.004", "unknown.key-2": "some value"}
-    assert trajectory.period == pytest.approx(0.004)
+    assert trajectory.T == pytest.approx(0.004)
     assert set(files.METADATA_KEYS) >= {"robot", "period"}
 
 
@@ -357,7 +357,7 @@ def test_stated_period_must_match(tmp_path):
     path = write(tmp_path, "# jacomp trajectory v1\n# period: 0.001\n" + HEADER + "\n" + rows(3))
     error_at(path, line=5, column="t", match=r"differs from the stated period \(line 2\), 0.001 s")
     ok = write(tmp_path, "# period: 0.004\n" + HEADER + "\n" + rows(3))
-    assert read_trajectory(ok).period == pytest.approx(0.004)
+    assert read_trajectory(ok).T == pytest.approx(0.004)
 
 
 def test_period_tolerance(tmp_path):
@@ -365,8 +365,8 @@ def test_period_tolerance(tmp_path):
     text = HEADER + "\n" + "".join(f"{k / 300:.5f},0,0,0,0\n" for k in range(10))
     path = write(tmp_path, text)
     error_at(path, line=4, column="t", match="uniformly spaced")
-    trajectory = read_trajectory(path, tolerance=Tolerance(period=1e-2))
-    assert trajectory.period == pytest.approx(1 / 300, rel=1e-4)
+    trajectory = read_trajectory(path, tolerance=Tolerance(T=1e-2))
+    assert trajectory.T == pytest.approx(1 / 300, rel=1e-4)
     jitter = HEADER + "\n" + "".join(f"{k * 0.004 * (1 + 1e-9 * (-1) ** k)!r},0,0,0,0\n" for k in range(10))
     assert len(read_trajectory(write(tmp_path, jitter))) == 10  # within the default 1e-6
 
@@ -374,7 +374,7 @@ def test_period_tolerance(tmp_path):
 def test_tolerance_and_limits_are_validated(tmp_path):
     path = write(tmp_path, HEADER + "\n" + rows())
     with pytest.raises(jc.InvalidParameter):
-        Tolerance(period=-1.0)
+        Tolerance(T=-1.0)
     with pytest.raises(jc.InvalidParameter, match="limits must be one of"):
         read_trajectory(path, limits="strict")
     with pytest.raises(jc.InvalidParameter):
@@ -623,7 +623,7 @@ def test_period_duration_len():
     trajectory = Trajectory(t=1.0 + 0.004 * np.arange(251), joint_names=("a",), q=np.zeros((251, 1)))
     assert len(trajectory) == 251
     assert trajectory.duration == pytest.approx(1.0)
-    assert trajectory.period == pytest.approx(0.004)
+    assert trajectory.T == pytest.approx(0.004)
     assert "N=251" in repr(trajectory)
 
 
@@ -663,7 +663,7 @@ def test_resampling_a_linear_trajectory_is_exact():
     for period in (0.004, 0.0025, 0.0007):
         resampled = trajectory.resample(period)
         new_t = resampled.t
-        assert resampled.period == pytest.approx(period)
+        assert resampled.T == pytest.approx(period)
         assert new_t[0] == 0.0 and 1.0 - period < new_t[-1] <= 1.0 + 1e-12
         np.testing.assert_allclose(
             resampled.q, np.column_stack([2.0 * new_t - 0.3, -0.5 * new_t]), atol=1e-12
@@ -682,7 +682,7 @@ def test_resampling_a_sine():
     omega = 2 * np.pi * 1.5
     trajectory = Trajectory(t=t, joint_names=("a",), q=np.sin(omega * t)[:, None])
     to_4ms = trajectory.resample(0.004)  # every 4th sample: exact
-    assert len(to_4ms) == 501 and to_4ms.period == pytest.approx(0.004)
+    assert len(to_4ms) == 501 and to_4ms.T == pytest.approx(0.004)
     np.testing.assert_allclose(to_4ms.q[:, 0], np.sin(omega * to_4ms.t), atol=1e-12)
     to_3_3ms = trajectory.resample(0.0033)  # between samples: linear interpolation error <= h^2/8 max|q''|
     bound = 0.001**2 / 8 * omega**2

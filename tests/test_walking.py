@@ -99,7 +99,7 @@ def test_estimator_state_against_the_plant_at_rest_and_on_a_slope(walks):
     robot, trajectory = walks("biped17")
     plant = MujocoPlant(robot, errors=ModelErrors(slope=Slope(math.radians(3), "left")))
     plant.place(trajectory.configurations(robot)[0])
-    sensors = Sensors(plant, T=trajectory.period)
+    sensors = Sensors(plant, T=trajectory.T)
     walker = WalkingCompensator(robot, trajectory)
     walker.reset()
     state = walker.estimator.update(sensors.read(), 0)
@@ -273,7 +273,7 @@ def test_ground_truth_and_noisy_delayed_sensors_run(walks):
     plant = MujocoPlant(robot)
     noisy = Sensors(
         plant,
-        T=trajectory.period,
+        T=trajectory.T,
         model=SensorModel(
             encoder_noise=1e-4, gyro_noise=1e-3, force_noise=0.5, torque_noise=0.02, delay=0.004
         ),
@@ -289,7 +289,7 @@ def test_ground_truth_and_noisy_delayed_sensors_run(walks):
     )
     assert not result.fell
     with pytest.raises(jc.InvalidParameter, match="multiple of the sample period"):
-        Sensors(plant, T=trajectory.period, model=SensorModel(delay=0.003))
+        Sensors(plant, T=trajectory.T, model=SensorModel(delay=0.003))
 
 
 @pytest.mark.slow

@@ -220,7 +220,7 @@ def _cmd_gait(args: argparse.Namespace) -> int:
             plot_joints(gait.trajectory, stage[joints], title=f"{robot.name}: {out.name}")
     before, after = gait.filter_residuals[0], gait.zmp_residual
     print(
-        f"{out}: {len(gait.trajectory)} samples at {gait.trajectory.period * 1e3:g} ms, "
+        f"{out}: {len(gait.trajectory)} samples at {gait.trajectory.T * 1e3:g} ms, "
         f"{gait.trajectory.duration:.2f} s, generated in {elapsed:.2f} s "
         f"(IK residual {gait.ik_residual:.1e}; multibody ZMP - plan: median {after.median * 1e3:.2f} mm, "
         f"worst {after.worst * 1e3:.1f} mm after {len(gait.filter_residuals) - 1} filter passes, "
@@ -286,19 +286,19 @@ def _cmd_play(args: argparse.Namespace) -> int:
 
             write_atomic(stage[args.summary], json.dumps(result.summary(), indent=2) + "\n")
             written.append(args.summary)
-        if args.gif and _write_gif(robot, result.log, stage[args.gif], period=trajectory.period) is not None:
+        if args.gif and _write_gif(robot, result.log, stage[args.gif], T=trajectory.T) is not None:
             written.append(args.gif)
     for path in written:
         print(path)
     return 1 if result.fell else 0
 
 
-def _write_gif(robot: Robot, log: SimulationLog, path: Path, *, period: float) -> Path | None:
+def _write_gif(robot: Robot, log: SimulationLog, path: Path, *, T: float) -> Path | None:
     """The animation of a run, or None (said on stderr) where offscreen rendering cannot run."""
     from .sim.render import RenderingUnavailable, render_run
 
     try:
-        return render_run(robot, log, path, period=period, on_frame=Progress("rendering"))
+        return render_run(robot, log, path, T=T, on_frame=Progress("rendering"))
     except RenderingUnavailable as exc:
         print(f"jacomp: no animation: {exc}", file=sys.stderr)
         return None
@@ -366,7 +366,7 @@ def _walker(
     }
     estimator = GroundTruth(robot, plant) if args.ground_truth else None
     gains = FeedbackGains.for_robot(robot, **overrides)
-    T = trajectory.period  # the walker's period
+    T = trajectory.T  # the walker's period
     if gains.gain_p * T >= 2:  # forward Euler of Δẋ = Γ_P Δx: |1 - Γ_P T| < 1
         raise InvalidGain(
             f"--gain-p {gains.gain_p:g} 1/s: Γ_P T = {gains.gain_p * T:g} >= 2 at the compensation period "
@@ -457,14 +457,14 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
 
     robot = load_robot(args.robot)
     trajectory = read_trajectory(args.trajectory, robot=robot, limits="warn")
-    if args.period is not None:
-        samples = trajectory.duration / args.period + 1
+    if args.T is not None:
+        samples = trajectory.duration / args.T + 1
         if samples > MAX_SAMPLES:
             raise InvalidParameter(
-                f"--period {args.period:g}: {samples:.3g} samples over the trajectory's "
+                f"--T {args.T:g}: {samples:.3g} samples over the trajectory's "
                 f"{trajectory.duration:g} s, more than {MAX_SAMPLES}; take a longer period"
             )
-        trajectory = trajectory.resample(args.period)
+        trajectory = trajectory.resample(args.T)
     task_sets = args.tasks or (DEFAULT_TASK_SETS if robot.floating_base else ())
     if not task_sets:
         raise InvalidTaskSet(
@@ -1012,11 +1012,9 @@ def _parser_analyze(sub: _Commands) -> None:
         default=DEFAULT_GAMMA_BUDGET,
         help="accuracy budget of the k rule, Γ on 95%% of the samples (default: %(default)s)",
     )
-    analyze.add_argument(
-        "--period",
-        type=_number(0.0, 1.0, open_low=True),
-        help="resample the trajectory to this period in s first",
-    )
+    period = _number(0.0, 1.0, open_low=True)
+    analyze.add_argument("--T", type=period, help="resample the trajectory to this sample period in s first")
+    analyze.add_argument("--period", dest="T", type=period, help=argparse.SUPPRESS)  # its former name
     analyze.add_argument(
         "-o", "--output", type=Path, default=Path("report"), help="folder (default: %(default)s)"
     )

@@ -83,7 +83,7 @@ def plot_figures(analysis: TrajectoryAnalysis, out: Path) -> dict[str, Path]:
     _shade_support(ax, analysis)
     ax.plot(t, s["delta"], color="tab:purple")
     ax.set_xlabel("t [s]")
-    ax.set_ylabel(f"Δ per {analysis.period * 1e3:g} ms sample")
+    ax.set_ylabel(f"Δ per {analysis.T * 1e3:g} ms sample")
     ax.set_title("Fig. 8: difference measure Δ(t) = Σ|J#(t) − J#(t − T)| (eq. 6)", fontsize=10)
     figures["fig8"] = _save(fig, out / "fig8_difference.png")
 
@@ -146,7 +146,7 @@ def write_series(analysis: TrajectoryAnalysis, out: Path) -> tuple[Path, Path]:
         "robot": analysis.robot,
         "trajectory": analysis.trajectory,
         "samples": len(analysis.t),
-        "period": analysis.period,
+        "period": analysis.T,
         "task_sets": analysis.task_sets,
         "constraints": analysis.constraints,
         "rows": analysis.rows,
@@ -261,7 +261,7 @@ def write_report(analysis: TrajectoryAnalysis, out: str | Path) -> Path:
             + _img(figures["fig11"])
         )
     body = f"""<h1>jacomp analysis: {html.escape(analysis.robot)} {html.escape(analysis.trajectory)}</h1>
-<p>{len(analysis.t)} samples every {analysis.period * 1e3:g} ms ({analysis.t[-1] - analysis.t[0]:.2f} s).
+<p>{len(analysis.t)} samples every {analysis.T * 1e3:g} ms ({analysis.t[-1] - analysis.t[0]:.2f} s).
 Primary task set <code>{html.escape(analysis.task_sets[0])}</code>{
         f", constraints <code>{html.escape(analysis.constraints)}</code>" if analysis.constraints else ""
     }: m = {analysis.rows}

@@ -73,7 +73,8 @@ class TrajectoryAnalysis:
     robot: str
     trajectory: str
     t: NDArray[np.float64]
-    period: float
+    T: float
+    """Sample period of the trajectory, s."""
     task_sets: tuple[str, ...]
     constraints: str
     rows: int
@@ -195,13 +196,13 @@ def analyze_trajectory(
                 joints=cond.weakest_direction_joints(primary, index, robot.joint_names),
             )
         )
-    policies = default_policies(primary, recommendation.k, max(k_values), trajectory.period)
+    policies = default_policies(primary, recommendation.k, max(k_values), trajectory.T)
     compared = compare_damping(primary_J, primary, policies) if damping else {}
     return TrajectoryAnalysis(
         robot=robot.name,
         trajectory=name,
         t=t,
-        period=trajectory.period,
+        T=trajectory.T,
         task_sets=tuple(task_sets),
         constraints=constraints,
         rows=rows,

@@ -71,9 +71,9 @@ def demo_walk(out: str | Path, *, progress: Progress | None = None) -> DemoWalk:
             plot_joints(gait.trajectory, stage / "biped17-walk_joints.png", title=title),
             result.log.write_csv(stage / "biped17-walk-playback.csv"),
         ]
-        gif, period = stage / "biped17-walk.gif", gait.trajectory.period
+        gif, T = stage / "biped17-walk.gif", gait.trajectory.T
         try:
-            written.append(render_run(robot, result.log, gif, period=period, on_frame=bar("rendering")))
+            written.append(render_run(robot, result.log, gif, T=T, on_frame=bar("rendering")))
         except RenderingUnavailable as exc:
             no_animation = str(exc)
     return DemoWalk(report, result, tuple(out / path.name for path in written), no_animation)

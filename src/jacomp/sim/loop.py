@@ -202,12 +202,12 @@ def simulate(
     on_sample: Callable[[int, int], None] | None = None,
     walker: WalkingCompensator | None = None,
     sensors: Sensors | None = None,
-    period: float | None = None,
+    T: float | None = None,
 ) -> SimulationLog:
     """Run the loop from the plant's current state for ``duration`` seconds.
 
-    ``period`` is the sample period of the reference q_t (s); it must be the controller's T
-    when there is one, and is the loop's period without (default `DEFAULT_T`).
+    ``T`` is the sample period of the reference q_t (s); it must be the controller's T when
+    there is one, and is the loop's period without (default `DEFAULT_T`).
 
     Per joint the log has ``<joint>`` (measured q_a), ``<joint>_d`` (q_d), ``<joint>_dot`` (q̇_a),
     ``<joint>_dot_d`` (q̇_d) and ``<joint>_dot_t`` (the reference q̇_t), so q̇_c = q̇_d - q̇_t.
@@ -240,12 +240,16 @@ def simulate(
         sensors = Sensors(plant, T=walker.T) if sensors is None else sensors
         sensors.reset()
     controller = walker if walker is not None else compensator
-    T = controller.T if controller is not None else (DEFAULT_T if period is None else period)
-    if period is not None and abs(period - T) > 1e-9 * T:
-        raise InvalidParameter(
-            f"the reference's sample period {period * 1e3:g} ms differs from the compensator's period "
-            f"T = {T * 1e3:g} ms; resample the trajectory to {T:g} s first (Trajectory.resample)"
-        )
+    if controller is not None:
+        if T is not None and abs(T - controller.T) > 1e-9 * controller.T:
+            raise InvalidParameter(
+                f"the reference's sample period {T * 1e3:g} ms differs from the compensator's period "
+                f"T = {controller.T * 1e3:g} ms; resample the trajectory to {controller.T:g} s first "
+                "(Trajectory.resample)"
+            )
+        T = controller.T
+    elif T is None:
+        T = DEFAULT_T
     substeps = round(T / plant.timestep)
     if substeps < 1 or abs(substeps * plant.timestep - T) > 1e-9:
         raise InvalidParameter(

@@ -136,14 +136,14 @@ def play(
         compensator,
         q_t=trajectory.q,
         v_t=trajectory.velocities(),
-        duration=len(trajectory) * trajectory.period,
+        duration=len(trajectory) * trajectory.T,
         contacts=plant.has_floor,
         before_step=before_step,
         stop=fallen,
         on_sample=on_sample,
         walker=walker,
         sensors=sensors,
-        period=trajectory.period,
+        T=trajectory.T,
     )
     wall = time.perf_counter() - begin
     q, _ = plant.state()
@@ -169,9 +169,9 @@ def play(
         median_zmp_margin=float(np.median(margin)),
         edge_fraction=float(np.mean(margin < EDGE)),
         fell=fell,
-        simulated=float(len(log) * trajectory.period),
+        simulated=float(len(log) * trajectory.T),
         wall=wall,
-        fall_time=float(log.t[-1] + trajectory.period) if fell else None,  # seen after the sample
+        fall_time=float(log.t[-1] + trajectory.T) if fell else None,  # seen after the sample
         com_error_max=com_error,
         base_error_final=base_error,
     )

@@ -57,11 +57,11 @@ def render_gif(
     path: str | Path,
     *,
     fps: float = 12.5,
-    period: float,
+    T: float,
     size: tuple[int, int] = (360, 270),
     on_frame: Callable[[int, int], None] | None = None,
 ) -> Path:
-    """Render configurations (N, nq), sampled every ``period`` s, as a GIF at ``fps``.
+    """Render configurations (N, nq), sampled every ``T`` s, as a GIF at ``fps``.
 
     The camera tracks the robot's base from the front-left; ``size`` is (width, height).
     """
@@ -69,7 +69,7 @@ def render_gif(
     from PIL import Image
 
     configurations = np.asarray(configurations, dtype=float)
-    stride = max(1, round(1.0 / (fps * period)))
+    stride = max(1, round(1.0 / (fps * T)))
     frames_q = configurations[::stride]
     width, height = size
     renderer = _renderer(plant, height, width)
@@ -90,7 +90,7 @@ def render_gif(
     finally:
         renderer.close()
     path = Path(path)
-    duration_ms = round(1000.0 * stride * period)
+    duration_ms = round(1000.0 * stride * T)
     with replacing(path) as temporary:
         images[0].save(
             temporary,
@@ -109,9 +109,9 @@ def render_run(
     log: SimulationLog,
     path: str | Path,
     *,
-    period: float,
+    T: float,
     on_frame: Callable[[int, int], None] | None = None,
 ) -> Path:
-    """The animation (GIF) of a run of ``robot``: its logged configurations, ``period`` s per
+    """The animation (GIF) of a run of ``robot``: its logged configurations, ``T`` s per
     sample; `RenderingUnavailable` where offscreen rendering cannot run."""
-    return render_gif(MujocoPlant(robot), log.configurations, path, period=period, on_frame=on_frame)
+    return render_gif(MujocoPlant(robot), log.configurations, path, T=T, on_frame=on_frame)

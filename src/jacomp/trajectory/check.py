@@ -57,14 +57,14 @@ class CheckReport:
     limit_violations: list[tuple[str, float, float, float]]
     """(joint, t, value, violated bound), first violation per joint."""
     tolerance: float
-    period: float = 0.0
+    T: float = 0.0
     """Sample period of the trajectory, s: above `MAX_ZMP_PERIOD` the ZMP is not judged."""
     series: dict[str, NDArray[np.float64]] = field(repr=False, default_factory=dict)
 
     @property
     def zmp_reliable(self) -> bool:
         """Whether the samples are close enough to differentiate twice for the ZMP."""
-        return self.period <= MAX_ZMP_PERIOD
+        return self.T <= MAX_ZMP_PERIOD
 
     @property
     def passed(self) -> bool:
@@ -109,7 +109,7 @@ class CheckReport:
             f"{mark(self.zmp_margin > 0)} multibody ZMP inside the support polygon: worst margin "
             f"{self.zmp_margin * mm:.1f} mm at t = {self.zmp_margin_time:.3f} s"
             if self.zmp_reliable
-            else f"{skip} multibody ZMP: not judged, samples every {self.period * 1e3:g} ms are too "
+            else f"{skip} multibody ZMP: not judged, samples every {self.T * 1e3:g} ms are too "
             f"coarse to differentiate twice (at most {MAX_ZMP_PERIOD * 1e3:g} ms; resample the source finer)",
             f"info multibody ZMP follows the plan: {self._residual_text()}",
         ]
@@ -137,7 +137,7 @@ def check_trajectory(
     plan = dict(trajectory.plan)
     trajectory = trajectory.for_robot(robot)
     q = trajectory.configurations(robot)
-    t, T = trajectory.t, trajectory.period
+    t, T = trajectory.t, trajectory.T
     model, data = robot.model, robot.model.createData()
     sole_ids = {side: robot.frame_id(robot.frame(f"{side}_sole")) for side in SIDES}
     com = np.empty((len(q), 3))
@@ -200,7 +200,7 @@ def check_trajectory(
         zmp_residual=residual,
         limit_violations=violations,
         tolerance=tolerance,
-        period=T,
+        T=T,
         series={
             "t": t,
             "zmp_x": zmp[:, 0],

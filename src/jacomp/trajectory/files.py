@@ -472,7 +472,7 @@ def _layout(header: list[str], robot: Robot | None, fail: ErrorAt) -> _Layout:
 def _check_period(
     t: NDArray[np.float64], metadata: dict[str, str], line: int | None, tolerance: Tolerance, fail: Fail
 ) -> None:
-    """Uniform sampling: every step within `Tolerance.period` of the stated or the median period."""
+    """Uniform sampling: every step within `Tolerance.T` of the stated or the median period."""
     steps = np.diff(t)
     if "period" in metadata:
         period = float(metadata["period"])
@@ -481,12 +481,12 @@ def _check_period(
         period = float(np.median(steps))
         reference = "the sample period (the median step)"
     deviation = np.abs(steps - period) / period
-    if (deviation > tolerance.period).any():
-        i = int(np.flatnonzero(deviation > tolerance.period)[0]) + 1
+    if (deviation > tolerance.T).any():
+        i = int(np.flatnonzero(deviation > tolerance.T)[0]) + 1
         raise fail(
             InvalidParameter,
             f"time step {float(steps[i - 1])!r} s differs from {reference}, {period!r} s, by the relative "
-            f"{deviation[i - 1]:.3g} > {tolerance.period:g}; samples must be uniformly spaced",
+            f"{deviation[i - 1]:.3g} > {tolerance.T:g}; samples must be uniformly spaced",
             i,
             "t",
         )

@@ -75,7 +75,7 @@ column name or None). The file readers turn it into a `TrajectoryFormatError` at
 class Tolerance:
     """Tolerances of `read_trajectory` (all non-negative)."""
 
-    period: float = 1e-6
+    T: float = 1e-6
     """Largest relative deviation |Δt_i - T| / T of a time step from the sample period T."""
     quaternion: float = 1e-6
     """Largest |‖q‖ - 1| of a base quaternion; within it the quaternion is normalised, beyond it
@@ -84,7 +84,7 @@ class Tolerance:
     """How far (rad, m for prismatic joints) a joint may exceed the model's position limits."""
 
     def __post_init__(self) -> None:
-        for name in ("period", "quaternion", "limit"):
+        for name in ("T", "quaternion", "limit"):
             object.__setattr__(self, name, non_negative(getattr(self, name), f"tolerance {name}"))
 
 
@@ -238,12 +238,12 @@ class Trajectory:
 
     def __repr__(self) -> str:
         return (
-            f"Trajectory(N={len(self)}, joints={len(self.joint_names)}, period={self.period:g} s, "
+            f"Trajectory(N={len(self)}, joints={len(self.joint_names)}, T={self.T:g} s, "
             f"duration={self.duration:g} s, base={self.base is not None}, plan={list(self.plan)})"
         )
 
     @property
-    def period(self) -> float:
+    def T(self) -> float:
         """Sample period T, s: the mean step (t[-1] - t[0]) / (N - 1)."""
         return float(self.t[-1] - self.t[0]) / (len(self) - 1)
 
@@ -281,19 +281,19 @@ class Trajectory:
             q[:, :FLOATING_BASE_NQ] = ordered.base
         return q
 
-    def resample(self, period: float) -> Trajectory:
-        """The trajectory sampled every ``period`` seconds from t[0] (e.g. the paper's 4 ms).
+    def resample(self, T: float) -> Trajectory:
+        """The trajectory sampled every ``T`` seconds from t[0] (e.g. the paper's 4 ms).
 
         Joints, base position and plan columns are interpolated linearly, the base quaternion by
         slerp; discrete plan columns (names ending in ``_support`` or ``_contact``) take the
         nearest sample. The new samples cover [t[0], t[-1]]; metadata ``period`` is updated if
         present.
         """
-        period = positive(period, "period (s)")
-        count = math.floor(self.duration / period + 1e-9) + 1
+        T = positive(T, "T (sample period, s)")
+        count = math.floor(self.duration / T + 1e-9) + 1
         if count < 2:
-            raise InvalidParameter(f"period {period!r} s is longer than the duration {self.duration!r} s")
-        t = self.t[0] + period * np.arange(count)
+            raise InvalidParameter(f"T = {T!r} s is longer than the duration {self.duration!r} s")
+        t = self.t[0] + T * np.arange(count)
         i = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self) - 2)
         u = np.clip((t - self.t[i]) / (self.t[i + 1] - self.t[i]), 0.0, 1.0)
 
@@ -309,7 +309,7 @@ class Trajectory:
             base[:, QUATERNION] = _slerp(quaternions[i], quaternions[i + 1], u)
         metadata = dict(self.metadata)
         if "period" in metadata:
-            metadata["period"] = repr(period)
+            metadata["period"] = repr(T)
         return Trajectory(
             t=t,
             joint_names=self.joint_names,

@@ -52,7 +52,7 @@ def prepare(robot_name: str, walk: Walk) -> Setup:
     bodies = {plant.model.body(b).name: float(plant.model.body_mass[b]) for b in range(1, plant.model.nbody)}
     has_plan = "plan_support" in trajectory.plan
     midpoints = WalkPlan.of(trajectory).single_support_midpoints() if has_plan else np.zeros(0, np.intp)
-    nominal = Nominal(bodies, robot.joint_names, sum(bodies.values()), midpoints, trajectory.period)
+    nominal = Nominal(bodies, robot.joint_names, sum(bodies.values()), midpoints, trajectory.T)
     return Setup(robot, trajectory, nominal)
 
 
@@ -80,7 +80,7 @@ def run_trial(campaign: Campaign, task: TrialTask) -> TrialRecord:
             gains=controller.feedback_gains(setup.robot),
             stepping=controller.stepping,
         )
-        sensors = Sensors(plant, T=setup.trajectory.period, model=draw.sensors, seed=draw.noise_seed)
+        sensors = Sensors(plant, T=setup.trajectory.T, model=draw.sensors, seed=draw.noise_seed)
     try:
         playback = play(
             setup.robot, setup.trajectory, JointPD(setup.robot), plant=plant, walker=walker, sensors=sensors

@@ -67,7 +67,7 @@ class WalkPlan:
                 f"walking compensation needs the walking plan; missing columns {', '.join(missing)} "
                 "(generate the walk with 'jacomp gait', which keeps them)",
             )
-        T = trajectory.period
+        T = trajectory.T
         com = np.column_stack([plan[f"plan_com_{a}"] for a in "xyz"])
         velocity = np.gradient(com, T, axis=0)
         soles = np.stack(
