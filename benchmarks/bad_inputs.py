@@ -1374,8 +1374,8 @@ def array_result(value) -> dict:
 
 def limited_result(limited) -> dict:
     unsafe = [] if np.isfinite(limited.q_d).all() else ["NaN/inf in q_d"]
-    if np.shape(limited.qdot_c) != np.shape(limited.q_d):
-        unsafe.append(f"q̇_c of shape {np.shape(limited.qdot_c)} for {np.shape(limited.q_d)} joints")
+    if np.shape(limited.v_c) != np.shape(limited.q_d):
+        unsafe.append(f"q̇_c of shape {np.shape(limited.v_c)} for {np.shape(limited.q_d)} joints")
     return {"unsafe": unsafe, "detail": f"returned q_d {np.array2string(limited.q_d, precision=3)}"[:200]}
 
 
@@ -1520,34 +1520,34 @@ def _api_cases() -> list[tuple[str, tuple[str, ...], Callable[[], dict]]]:
         (
             "SRInverse().solve with a NaN J",
             ("NaN", "finite"),
-            lambda: array_result(jc.SRInverse().solve(np.full((2, 4), np.nan), np.ones(2)).qdot),
+            lambda: array_result(jc.SRInverse().solve(np.full((2, 4), np.nan), np.ones(2)).v),
         ),
         (
             "SRInverse().solve with a NaN rhs",
             ("rhs", "NaN"),
-            lambda: array_result(jc.SRInverse().solve(eye, np.array([np.nan, 1.0])).qdot),
+            lambda: array_result(jc.SRInverse().solve(eye, np.array([np.nan, 1.0])).v),
         ),
         (
             "SRInverse().solve with a rhs of 3 for 2 rows",
             ("rhs", "shape"),
-            lambda: array_result(jc.SRInverse().solve(eye, np.ones(3)).qdot),
+            lambda: array_result(jc.SRInverse().solve(eye, np.ones(3)).v),
         ),
         (
             "JointLimits.apply with a NaN q̇_c",
-            ("qdot_c", "NaN"),
+            ("v_c", "NaN"),
             lambda: limited_result(
-                limits().apply(q_t=q0(), v_t=z4, dq=z4, qdot_c=np.array([np.nan, 0, 0, 0]), T=0.004)
+                limits().apply(q_t=q0(), v_t=z4, dq=z4, v_c=np.array([np.nan, 0, 0, 0]), T=0.004)
             ),
         ),
         (
             "JointLimits.apply with q̇_c of 3 for 4 joints",
-            ("qdot_c", "shape"),
-            lambda: limited_result(limits().apply(q_t=q0(), v_t=z4, dq=z4, qdot_c=np.ones(3), T=0.004)),
+            ("v_c", "shape"),
+            lambda: limited_result(limits().apply(q_t=q0(), v_t=z4, dq=z4, v_c=np.ones(3), T=0.004)),
         ),
         (
             "JointLimits.apply with q̇_c of 1 for 4 joints",
-            ("qdot_c", "shape"),
-            lambda: limited_result(limits().apply(q_t=q0(), v_t=z4, dq=z4, qdot_c=np.ones(1), T=0.004)),
+            ("v_c", "shape"),
+            lambda: limited_result(limits().apply(q_t=q0(), v_t=z4, dq=z4, v_c=np.ones(1), T=0.004)),
         ),
         (
             "JointLimits.check_reference of NaN",
@@ -1558,7 +1558,7 @@ def _api_cases() -> list[tuple[str, tuple[str, ...], Callable[[], dict]]]:
             "JointLimits policy 'raise', q̇_c = 1e308",
             ("limit",),
             lambda: limited_result(
-                limits("raise").apply(q_t=q0(), v_t=z4, dq=z4, qdot_c=np.full(4, 1e308), T=0.004)
+                limits("raise").apply(q_t=q0(), v_t=z4, dq=z4, v_c=np.full(4, 1e308), T=0.004)
             ),
         ),
     ]

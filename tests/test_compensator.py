@@ -19,14 +19,14 @@ def test_step_superimposes_the_integrated_correction(scara, rng):
     first = comp.step(q_t=q_t, v_t=v_t, q_a=q_a, v_a=v_a)
     J = comp.stack.J.copy()
     x_a = scara.frame_placement(q_a, "foot").translation[:2]
-    qdot = np.linalg.pinv(J) @ (5.0 * (np.array([2.2, 0.0]) - x_a))
-    np.testing.assert_allclose(first.qdot_c, qdot, atol=1e-12)
-    np.testing.assert_allclose(first.q_d, q_t + 0.004 * qdot, atol=1e-12)
-    np.testing.assert_allclose(first.v_d, v_t + qdot, atol=1e-12)
+    v_c = np.linalg.pinv(J) @ (5.0 * (np.array([2.2, 0.0]) - x_a))
+    np.testing.assert_allclose(first.v_c, v_c, atol=1e-12)
+    np.testing.assert_allclose(first.q_d, q_t + 0.004 * v_c, atol=1e-12)
+    np.testing.assert_allclose(first.v_d, v_t + v_c, atol=1e-12)
     np.testing.assert_allclose(first.x_err, np.array([2.2, 0.0]) - x_a, atol=1e-12)
-    assert first.qdot_c_norm == pytest.approx(np.linalg.norm(qdot))
+    assert first.v_c_norm == pytest.approx(np.linalg.norm(v_c))
     second = comp.step(q_t=q_t, v_t=v_t, q_a=q_a, v_a=v_a)
-    np.testing.assert_allclose(second.dq, 0.004 * 2 * qdot, atol=1e-12)
+    np.testing.assert_allclose(second.dq, 0.004 * 2 * v_c, atol=1e-12)
     comp.reset()
     np.testing.assert_array_equal(comp.dq, np.zeros(4))
 
@@ -116,12 +116,10 @@ def test_sr_inverse_keeps_the_correction_bounded_for_an_unreachable_target(scara
             for _ in range(3000):
                 correction = comp.step(q_t=scara.q0, v_t=np.zeros(4), q_a=q, v_a=np.zeros(4))
                 q = correction.q_d
-                norms.append(correction.qdot_c_norm)
+                norms.append(correction.v_c_norm)
                 if isinstance(inverse, jc.SRInverse):
                     # ‖J^*‖ = max σ / (σ² + k) <= 1 / (2 √k), whatever the configuration
-                    assert correction.qdot_c_norm <= gain * np.linalg.norm(correction.x_err) / (
-                        2 * np.sqrt(k)
-                    )
+                    assert correction.v_c_norm <= gain * np.linalg.norm(correction.x_err) / (2 * np.sqrt(k))
         except jc.SingularJacobian:
             norms.append(np.inf)
         peaks[type(inverse).__name__] = max(norms)
@@ -149,7 +147,7 @@ def test_floating_base_corrects_only_the_joints(talos):
     for _ in range(600):  # 2.4 s of samples, perfect joint tracking, base from the held support
         correction = comp.step(q_t=q_t, v_t=np.zeros(32), q_a=q_a, v_a=np.zeros(38))
         assert correction.q_d.shape == (32,)
-        np.testing.assert_allclose(comp.stack.J @ correction.qdot_c, comp.stack.rhs, atol=1e-9)
+        np.testing.assert_allclose(comp.stack.J @ correction.v_c, comp.stack.rhs, atol=1e-9)
         moved = talos.configuration(correction.q_d, base=pin.SE3ToXYZQUAT(pin.SE3.Identity()))
         pin.framesForwardKinematics(model, data, moved)
         base = world_left * data.oMf[left].inverse()

@@ -154,13 +154,13 @@ def test_backends_agree(robot_name: str, variant: str) -> None:
         runs = zip(_run(python, robot, 1, switch=switch), _run(core, robot, 1, switch=switch))
         for k, (a, b) in enumerate(runs):
             where = f"{robot_name}, {name}, {variant}, sample {k}"
-            for field in ("q_d", "v_d", "dq", "qdot_c", "x_err"):
+            for field in ("q_d", "v_d", "dq", "v_c", "x_err"):
                 np.testing.assert_allclose(
                     getattr(b, field), getattr(a, field), rtol=0, atol=TOLERANCE, err_msg=f"{where}: {field}"
                 )
             assert abs(b.scale - a.scale) <= TOLERANCE, f"{where}: scale"
             # ‖q̇_c‖ agrees as q̇_c does, within sqrt(n) times its elements' tolerance
-            assert b.qdot_c_norm == pytest.approx(np.linalg.norm(b.qdot_c), rel=1e-14, abs=1e-300), where
+            assert b.v_c_norm == pytest.approx(np.linalg.norm(b.v_c), rel=1e-14, abs=1e-300), where
             assert b.condition == pytest.approx(a.condition, rel=CONDITION_TOLERANCE), f"{where}: condition"
         np.testing.assert_allclose(core.dq, python.dq, rtol=0, atol=TOLERANCE)
         np.testing.assert_allclose(core.singular_values(), python.singular_values(), rtol=0, atol=1e-10)

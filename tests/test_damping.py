@@ -23,7 +23,7 @@ def test_manipulability_damping_formula(rng):
     near = ManipulabilityDamping(w0=0.4, k0=1e-3)
     assert near.damping(J) == pytest.approx(1e-3 * (1 - 0.1 / 0.4) ** 2)
     rhs = rng.standard_normal(2)
-    np.testing.assert_allclose(near.solve(J, rhs).qdot, jc.SRInverse(near.damping(J)).solve(J, rhs).qdot)
+    np.testing.assert_allclose(near.solve(J, rhs).v, jc.SRInverse(near.damping(J)).solve(J, rhs).v)
 
 
 def test_sigma_min_damping_formula(rng):
@@ -38,10 +38,10 @@ def test_sdls_is_the_pseudoinverse_for_small_steps_and_clamps_large_ones(rng):
     J = _jacobian([1.0, 0.5], rng)
     rhs = 0.01 * rng.standard_normal(2)
     sdls = SelectivelyDampedLS(T=0.004)
-    np.testing.assert_allclose(sdls.solve(J, rhs).qdot, np.linalg.pinv(J) @ rhs, atol=1e-12)
+    np.testing.assert_allclose(sdls.solve(J, rhs).v, np.linalg.pinv(J) @ rhs, atol=1e-12)
     near_singular = _jacobian([1.0, 1e-5], rng)
     huge = sdls.solve(near_singular, np.array([0.0, 1.0]) @ np.eye(2) * 10.0)
-    assert np.abs(huge.qdot * 0.004).max() <= math.pi / 4 + 1e-12  # at most γ_max per sample
+    assert np.abs(huge.v * 0.004).max() <= math.pi / 4 + 1e-12  # at most γ_max per sample
     assert np.abs(np.linalg.pinv(near_singular) @ [0.0, 10.0]).max() * 0.004 > 100
 
 
@@ -67,7 +67,7 @@ def test_policies_drive_the_compensator_and_stay_bounded_at_a_singularity(scara,
         for _ in range(1500):
             correction = comp.step(q_t=scara.q0, v_t=np.zeros(4), q_a=q, v_a=np.zeros(4))
             q = correction.q_d
-            peak = max(peak, correction.qdot_c_norm)
+            peak = max(peak, correction.v_c_norm)
         reach = scara.frame_placement(q, "foot").translation[:2]
         if reachable:
             np.testing.assert_allclose(reach, target, atol=1e-4)
@@ -100,10 +100,10 @@ def test_vectorised_comparison_equals_per_sample_solves(rng):
     for name, policy in policies.items():
         for i in (0, 20, 39):
             xdot = 0.1 * series.U[i, :, -1]
-            qdot = policy.solve(J[i], xdot).qdot
-            assert fast[name].gain[i] == pytest.approx(np.linalg.norm(qdot) / 0.1, rel=1e-9)
+            v = policy.solve(J[i], xdot).v
+            assert fast[name].gain[i] == pytest.approx(np.linalg.norm(v) / 0.1, rel=1e-9)
             assert fast[name].error[i] == pytest.approx(
-                np.linalg.norm(J[i] @ qdot - xdot) / 0.1, rel=1e-6, abs=1e-12
+                np.linalg.norm(J[i] @ v - xdot) / 0.1, rel=1e-6, abs=1e-12
             )
     # adaptive damping acts only near the singularity: exact far from it, more damped than k = 1e-4 near it
     for adaptive in ("nakamura", "chiaverini"):

@@ -27,11 +27,11 @@ def test_pseudoinverse_moore_penrose_conditions(jacobian):
 
 def test_pseudoinverse_is_minimum_norm(jacobian, rng):
     rhs = rng.standard_normal(4)
-    qdot = jc.PseudoInverse().solve(jacobian, rhs).qdot
-    np.testing.assert_allclose(jacobian @ qdot, rhs, atol=1e-12)
-    other = qdot + (np.eye(9) - np.linalg.pinv(jacobian) @ jacobian) @ rng.standard_normal(9)
+    v = jc.PseudoInverse().solve(jacobian, rhs).v
+    np.testing.assert_allclose(jacobian @ v, rhs, atol=1e-12)
+    other = v + (np.eye(9) - np.linalg.pinv(jacobian) @ jacobian) @ rng.standard_normal(9)
     np.testing.assert_allclose(jacobian @ other, rhs, atol=1e-12)
-    assert np.linalg.norm(qdot) < np.linalg.norm(other)
+    assert np.linalg.norm(v) < np.linalg.norm(other)
 
 
 @pytest.mark.parametrize("k", [1e-6, 1e-4, 1e-2, 1.0])
@@ -40,7 +40,7 @@ def test_sr_inverse_solves_the_augmented_least_squares_problem(jacobian, rng, k)
     augmented = np.vstack([jacobian, np.sqrt(k) * np.eye(9)])
     expected = np.linalg.lstsq(augmented, np.concatenate([rhs, np.zeros(9)]), rcond=None)[0]
     np.testing.assert_allclose(jc.sr_inverse(jacobian, k=k) @ rhs, expected, atol=1e-10)
-    np.testing.assert_allclose(jc.SRInverse(k).solve(jacobian, rhs).qdot, expected, atol=1e-10)
+    np.testing.assert_allclose(jc.SRInverse(k).solve(jacobian, rhs).v, expected, atol=1e-10)
 
 
 def test_sr_inverse_tends_to_the_pseudoinverse(jacobian):

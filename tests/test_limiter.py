@@ -12,8 +12,8 @@ K_P, K_D = 2000.0, 90.0
 
 
 def test_bound_readings_by_hand():
-    args = dict(q_e=np.array([0.01, -0.02]), qdot_a=np.array([0.3, 0.1]), qdot_ref=np.array([0.05, 0.0]))
-    paper = velocity_bound(**args, qdot_c=np.array([0.2, -0.4]), K_P=K_P, K_D=K_D, form="paper")
+    args = dict(q_e=np.array([0.01, -0.02]), v_a=np.array([0.3, 0.1]), v_t=np.array([0.05, 0.0]))
+    paper = velocity_bound(**args, v_c=np.array([0.2, -0.4]), K_P=K_P, K_D=K_D, form="paper")
     np.testing.assert_allclose(
         paper.bound, [K_D * 0.09 / (K_P * 1e-4) - 0.05 + 0.6, K_D * 0.01 / (K_P * 4e-4) + 0.2]
     )
@@ -24,12 +24,12 @@ def test_bound_readings_by_hand():
     )
     np.testing.assert_array_equal(derived.sign, [1.0, -1.0])
     pd = velocity_bound(**args, K_P=K_P, K_D=K_D, form="pd")
-    s = K_P * args["q_e"] + K_D * args["qdot_a"]
-    np.testing.assert_allclose(pd.bound, K_D * args["qdot_a"] ** 2 / s - args["qdot_ref"])
+    s = K_P * args["q_e"] + K_D * args["v_a"]
+    np.testing.assert_allclose(pd.bound, K_D * args["v_a"] ** 2 / s - args["v_t"])
     np.testing.assert_array_equal(pd.violated([pd.bound[0] + 1.0, 0.0]), [True, False])
-    at_rest = velocity_bound(q_e=[0.0], qdot_a=[0.0], qdot_ref=[0.0], K_P=K_P, K_D=K_D, form="derived")
+    at_rest = velocity_bound(q_e=[0.0], v_a=[0.0], v_t=[0.0], K_P=K_P, K_D=K_D, form="derived")
     assert at_rest.sign[0] == 0.0 and not at_rest.violated([5.0])[0]  # no bound where q_e = 0
-    with pytest.raises(jc.InvalidParameter, match="qdot_c"):
+    with pytest.raises(jc.InvalidParameter, match="v_c"):
         velocity_bound(**args, K_P=K_P, K_D=K_D, form="paper")
     with pytest.raises(jc.InvalidParameter, match="form"):
         velocity_bound(**args, K_P=K_P, K_D=K_D, form="other")
@@ -82,11 +82,11 @@ def test_limiter_scale_is_reported(scara):
     first = comp.step(q_t=scara.q0, v_t=np.zeros(4), q_a=scara.q0, v_a=np.zeros(4))
     assert first.scale == 1.0  # no PD error yet: no bound
     # joints creeping against the correction: the bound leaves no room, the sample adds nothing
-    against = comp.step(q_t=scara.q0, v_t=np.zeros(4), q_a=scara.q0, v_a=-0.01 * np.sign(first.qdot_c))
+    against = comp.step(q_t=scara.q0, v_t=np.zeros(4), q_a=scara.q0, v_a=-0.01 * np.sign(first.v_c))
     assert against.scale == 0.0
     np.testing.assert_array_equal(against.dq, first.dq)
     # creeping along it: the correction is slowed down, not stopped
-    along = comp.step(q_t=scara.q0, v_t=np.zeros(4), q_a=scara.q0, v_a=0.01 * np.sign(first.qdot_c))
+    along = comp.step(q_t=scara.q0, v_t=np.zeros(4), q_a=scara.q0, v_a=0.01 * np.sign(first.v_c))
     assert 0.0 < along.scale < 1.0
     assert (
         jc.Compensator(scara, [foot]).step(q_t=scara.q0, v_t=np.zeros(4), q_a=scara.q0, v_a=np.zeros(4)).scale

@@ -94,11 +94,11 @@ def test_reference_beyond_a_limit_and_absurd_inputs_are_refused(biped):
 def test_apply_and_check_reference_validate_their_inputs(scara):
     limits = jc.JointLimits(scara)
     z4 = np.zeros(4)
-    with pytest.raises(jc.NonFiniteValue, match="qdot_c"):
-        limits.apply(q_t=scara.q0, v_t=z4, dq=z4, qdot_c=np.array([np.nan, 0, 0, 0]), T=0.004)
+    with pytest.raises(jc.NonFiniteValue, match="v_c"):
+        limits.apply(q_t=scara.q0, v_t=z4, dq=z4, v_c=np.array([np.nan, 0, 0, 0]), T=0.004)
     for size in (1, 3):
-        with pytest.raises(jc.ShapeMismatch, match="qdot_c"):
-            limits.apply(q_t=scara.q0, v_t=z4, dq=z4, qdot_c=np.ones(size), T=0.004)
+        with pytest.raises(jc.ShapeMismatch, match="v_c"):
+            limits.apply(q_t=scara.q0, v_t=z4, dq=z4, v_c=np.ones(size), T=0.004)
     with pytest.raises(jc.NonFiniteValue, match="q_t"):
         limits.check_reference(np.full(4, np.nan))
 

@@ -53,13 +53,13 @@ class Correction(NamedTuple):
     """Desired joint velocities q̇_t + q̇_c (n,), rad/s."""
     dq: NDArray[np.float64]
     """Accumulated correction Δq (n,), rad."""
-    qdot_c: NDArray[np.float64]
+    v_c: NDArray[np.float64]
     """Correction velocity q̇_c = J^#(q_a) [ẋ_c; c] (n,), eq. (2), rad/s."""
     x_err: NDArray[np.float64]
     """Task errors Δx_c = x_d - x_a (m_t,), in the order of `Compensator.labels`."""
     condition: float
     """Estimated cond(J J^T + k I) of the stacked Jacobian at q_a (see `jacomp.inverses`)."""
-    qdot_c_norm: float
+    v_c_norm: float
     """‖q̇_c‖_2, rad/s."""
     scale: float = 1.0
     """Factor applied to q̇_c by the Lyapunov limiter and the joint limits (1: none)."""
@@ -201,7 +201,7 @@ class Compensator:
         stack = self.stack
         capturing = not stack.targets_ready
         try:
-            q_d, v_d, dq, qdot_c, solution, scale = self._correction()
+            q_d, v_d, dq, v_c, solution, scale = self._correction()
         except JacompError:
             if capturing:  # nothing may stay changed: targets captured by this call are released
                 stack.release_targets()
@@ -211,10 +211,10 @@ class Compensator:
             q_d,
             v_d,
             dq.copy(),
-            qdot_c,
+            v_c,
             stack.x_err.copy(),
             solution.condition,
-            math.sqrt(qdot_c.dot(qdot_c)),
+            math.sqrt(v_c.dot(v_c)),
             scale,
         )
 
@@ -222,36 +222,36 @@ class Compensator:
         """q_d, v_d, Δq, q̇_c, the inverse's solution and the limiter's scale, from the inputs."""
         stack = self.stack
         stack.update(self._q_a, self._v_a)
-        solution, qdot_c = self._solve(stack.J)
+        solution, v_c = self._solve(stack.J)
         limits = self.limits
         if limits.policy == "scale":  # joints at a stop leave the solution, the others make up for them
-            blocked = limits.blocking(q_t=self._q_t, v_t=self._v_t, dq=self._dq, qdot_c=qdot_c, T=self.T)
+            blocked = limits.blocking(q_t=self._q_t, v_t=self._v_t, dq=self._dq, v_c=v_c, T=self.T)
             if blocked.any() and not blocked.all():
                 jacobian = stack.J.copy()
                 jacobian[:, blocked] = 0.0
-                solution, qdot_c = self._solve(jacobian, frozen=blocked)
+                solution, v_c = self._solve(jacobian, frozen=blocked)
         scale = 1.0
         if self.limiter is not None:  # Sec. IV-B: alter the posture slowly enough for eq. (14)
             state = stack.state
             q_e = self._q_t + self._dq - state.q_joints
-            scale = self.limiter.scale(qdot_c, q_e=q_e, qdot_a=state.v_joints, qdot_ref=self._v_t)
-            qdot_c = qdot_c * scale
-        if not _all_finite(qdot_c):
+            scale = self.limiter.scale(v_c, q_e=q_e, v_a=state.v_joints, v_t=self._v_t)
+            v_c = v_c * scale
+        if not _all_finite(v_c):
             self._raise_non_finite()
-        limited = self.limits.apply(q_t=self._q_t, v_t=self._v_t, dq=self._dq, qdot_c=qdot_c, T=self.T)
-        return limited.q_d, limited.v_d, limited.dq, limited.qdot_c, solution, scale * limited.scale
+        limited = self.limits.apply(q_t=self._q_t, v_t=self._v_t, dq=self._dq, v_c=v_c, T=self.T)
+        return limited.q_d, limited.v_d, limited.dq, limited.v_c, solution, scale * limited.scale
 
     def _solve(self, jacobian: NDArray[np.float64], frozen: NDArray[np.bool_] | None = None) -> tuple:
         """The inverse's solution for the stack's rhs and q̇_c with the posture task (eq. 2/16)."""
         rhs = self.stack.rhs
         if not self.posture_gain:
             solution = self.inverse.solve(jacobian, rhs)
-            return solution, solution.qdot
+            return solution, solution.v
         posture = self._dq * -self.posture_gain  # the posture task in the null space: u + J^#(rhs - J u)
         if frozen is not None:
             posture[frozen] = 0.0
         solution = self.inverse.solve(jacobian, rhs - jacobian @ posture)
-        return solution, solution.qdot + posture
+        return solution, solution.v + posture
 
     def _raise_shape_mismatch(self, *inputs: NDArray[np.float64]) -> None:
         for name, array, out in zip(_INPUT_NAMES, inputs, self._input_buffers):

@@ -40,7 +40,7 @@ DEFAULT_K = 1e-4
 class InverseSolution(NamedTuple):
     """q̇_c = J^# rhs (or J^* rhs) with the conditioning of the factorised matrix."""
 
-    qdot: NDArray[np.float64]
+    v: NDArray[np.float64]
     condition: float
     """Estimated cond(J J^T + k I), inf when it is singular."""
     k: float

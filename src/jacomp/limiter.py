@@ -65,46 +65,47 @@ class VelocityBound(NamedTuple):
     sign: NDArray[np.float64]
     """+1, -1, or 0 where no bound applies."""
 
-    def violated(self, qdot_c: ArrayLike) -> NDArray[np.bool_]:
+    def violated(self, v_c: ArrayLike) -> NDArray[np.bool_]:
         """Joints (or samples x joints) where q̇_c breaks the bound."""
-        qdot_c = np.asarray(qdot_c, dtype=float)
-        return ((self.sign > 0) & (qdot_c >= self.bound)) | ((self.sign < 0) & (qdot_c <= self.bound))
+        v_c = np.asarray(v_c, dtype=float)
+        return ((self.sign > 0) & (v_c >= self.bound)) | ((self.sign < 0) & (v_c <= self.bound))
 
 
 def velocity_bound(
     *,
     q_e: ArrayLike,
-    qdot_a: ArrayLike,
-    qdot_ref: ArrayLike,
-    qdot_c: ArrayLike | None = None,
+    v_a: ArrayLike,
+    v_t: ArrayLike,
+    v_c: ArrayLike | None = None,
     K_P: ArrayLike,
     K_D: ArrayLike,
     form: BoundForm = "pd",
 ) -> VelocityBound:
     """The bound of eq. (14) in one of its readings (module docstring); arrays broadcast.
 
-    q_e = q_d - q_a (rad), q̇_a, q̇_ref (rad/s); K_P, K_D the diagonal PD gains. The ``"paper"``
-    form needs q̇_c to know the sign of q̇_e = q̇_ref + q̇_c - q̇_a.
+    q_e = q_d - q_a (rad); ``v_a`` = q̇_a, ``v_t`` = q̇_ref (the reference q̇_t) and ``v_c`` = q̇_c
+    in rad/s; K_P, K_D the diagonal PD gains. The ``"paper"`` form needs q̇_c to know the sign of
+    q̇_e = q̇_ref + q̇_c - q̇_a.
     """
     if form not in _FORMS:
         raise InvalidParameter(f"form must be one of {', '.join(_FORMS)}, got {form!r}")
-    q_e, qdot_a, qdot_ref = (np.asarray(v, dtype=float) for v in (q_e, qdot_a, qdot_ref))
+    q_e, v_a, v_t = (np.asarray(v, dtype=float) for v in (q_e, v_a, v_t))
     k_p, k_d = np.asarray(K_P, dtype=float), np.asarray(K_D, dtype=float)
-    damping = k_d * qdot_a**2
+    damping = k_d * v_a**2
     with np.errstate(divide="ignore", invalid="ignore"):
         if form == "paper":
-            if qdot_c is None:
-                raise InvalidParameter("the 'paper' form needs qdot_c for the sign of q̇_e")
-            sign = np.sign(qdot_ref + np.asarray(qdot_c, dtype=float) - qdot_a)
-            bound = damping / (k_p * q_e**2) - qdot_ref + 2 * qdot_a
+            if v_c is None:
+                raise InvalidParameter("the 'paper' form needs v_c for the sign of q̇_e")
+            sign = np.sign(v_t + np.asarray(v_c, dtype=float) - v_a)
+            bound = damping / (k_p * q_e**2) - v_t + 2 * v_a
             sign = np.where(q_e == 0.0, 0.0, sign)
         elif form == "derived":
             sign = np.sign(q_e)
-            bound = damping / (k_p * q_e) - qdot_ref + 2 * qdot_a
+            bound = damping / (k_p * q_e) - v_t + 2 * v_a
         else:
-            s = k_p * q_e + k_d * qdot_a
+            s = k_p * q_e + k_d * v_a
             sign = np.sign(s)
-            bound = damping / s - qdot_ref
+            bound = damping / s - v_t
     return VelocityBound(np.where(sign == 0.0, np.nan, bound), sign)
 
 
@@ -137,20 +138,18 @@ class LyapunovLimiter:
 
     def scale(
         self,
-        qdot_c: NDArray[np.float64],
+        v_c: NDArray[np.float64],
         *,
         q_e: NDArray[np.float64],
-        qdot_a: NDArray[np.float64],
-        qdot_ref: NDArray[np.float64],
+        v_a: NDArray[np.float64],
+        v_t: NDArray[np.float64],
     ) -> float:
         """α in [0, 1] such that α q̇_c satisfies the bound (all arrays (n,))."""
-        limit = velocity_bound(
-            q_e=q_e, qdot_a=qdot_a, qdot_ref=qdot_ref, K_P=self.K_P, K_D=self.K_D, form=self.form
-        )
+        limit = velocity_bound(q_e=q_e, v_a=v_a, v_t=v_t, K_P=self.K_P, K_D=self.K_D, form=self.form)
         # α q̇_c < b where sign > 0, i.e. α < b / q̇_c when q̇_c > 0 (and the reverse for sign < 0)
-        capped = limit.sign * qdot_c > 0  # the bound caps α on these joints
+        capped = limit.sign * v_c > 0  # the bound caps α on these joints
         if not capped.any():
             return 1.0
         room = limit.sign[capped] * limit.bound[capped]  # <= 0: no α > 0 satisfies the bound
-        ratio = np.where(room > 0, limit.bound[capped] / qdot_c[capped], 0.0)
+        ratio = np.where(room > 0, limit.bound[capped] / v_c[capped], 0.0)
         return float(np.clip(ratio.min(), 0.0, 1.0))

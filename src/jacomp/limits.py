@@ -39,7 +39,7 @@ DEFAULT_LIMIT_POLICY: LimitPolicy = "scale"
 class Limited(NamedTuple):
     """A correction within the limits."""
 
-    qdot_c: NDArray[np.float64]
+    v_c: NDArray[np.float64]
     """The limited correction velocity (n,), rad/s."""
     dq: NDArray[np.float64]
     """The new Δq (n,), rad."""
@@ -113,12 +113,12 @@ class JointLimits:
         q_t: NDArray[np.float64],
         v_t: NDArray[np.float64],
         dq: NDArray[np.float64],
-        qdot_c: NDArray[np.float64],
+        v_c: NDArray[np.float64],
         T: float,
     ) -> NDArray[np.bool_]:
         """Joints (n,) whose command would leave a position or velocity limit."""
-        q_d = q_t + dq + T * qdot_c
-        return (q_d < self.lower) | (q_d > self.upper) | (np.abs(v_t + qdot_c) > self.velocity)
+        q_d = q_t + dq + T * v_c
+        return (q_d < self.lower) | (q_d > self.upper) | (np.abs(v_t + v_c) > self.velocity)
 
     def apply(
         self,
@@ -126,19 +126,19 @@ class JointLimits:
         q_t: NDArray[np.float64],
         v_t: NDArray[np.float64],
         dq: NDArray[np.float64],
-        qdot_c: NDArray[np.float64],
+        v_c: NDArray[np.float64],
         T: float,
     ) -> Limited:
-        """The command for the correction ``qdot_c`` added to Δq (``dq``, before this sample)."""
+        """The command for the correction ``v_c`` added to Δq (``dq``, before this sample)."""
         q_t, v_t = self._joint_vector(q_t, "q_t"), self._joint_vector(v_t, "v_t")
-        dq, qdot_c = self._joint_vector(dq, "dq"), self._joint_vector(qdot_c, "qdot_c")
-        step = qdot_c * T
+        dq, v_c = self._joint_vector(dq, "dq"), self._joint_vector(v_c, "v_c")
+        step = v_c * T
         moved = step + dq
         q_d = q_t + moved
-        v_d = v_t + qdot_c
+        v_d = v_t + v_c
         inside = (q_d >= self.lower) & (q_d <= self.upper) & (np.abs(v_d) <= self.velocity)
         if inside.all():
-            return Limited(qdot_c, moved, q_d, v_d, 1.0)
+            return Limited(v_c, moved, q_d, v_d, 1.0)
         base = q_t + dq  # q_d at s = 0
         if self.policy == "raise":
             self._raise(q_d, v_d)
@@ -148,15 +148,15 @@ class JointLimits:
                 ok = moving & (bound * np.sign(step) >= 0)  # the bound is ahead and reachable
                 if ok.any():
                     scale = min(scale, float(np.min(bound[ok] / step[ok])))
-            for bound, moving in ((self.velocity - v_t, qdot_c > 0), (-self.velocity - v_t, qdot_c < 0)):
-                ok = moving & (bound * np.sign(qdot_c) >= 0)
+            for bound, moving in ((self.velocity - v_t, v_c > 0), (-self.velocity - v_t, v_c < 0)):
+                ok = moving & (bound * np.sign(v_c) >= 0)
                 if ok.any():
-                    scale = min(scale, float(np.min(bound[ok] / qdot_c[ok])))
+                    scale = min(scale, float(np.min(bound[ok] / v_c[ok])))
         scale = max(0.0, scale)
-        qdot_c = qdot_c * scale
-        q_d = np.clip(base + T * qdot_c, self.lower, self.upper)  # clips only what s = 0 cannot fix
-        v_d = np.clip(v_t + qdot_c, -self.velocity, self.velocity)
-        return Limited(qdot_c, q_d - q_t, q_d, v_d, scale)
+        v_c = v_c * scale
+        q_d = np.clip(base + T * v_c, self.lower, self.upper)  # clips only what s = 0 cannot fix
+        v_d = np.clip(v_t + v_c, -self.velocity, self.velocity)
+        return Limited(v_c, q_d - q_t, q_d, v_d, scale)
 
     def _joint_vector(self, value: NDArray[np.float64], name: str) -> NDArray[np.float64]:
         """``value`` itself when it is a finite float vector (n,) (the compensator's hot path),

@@ -62,28 +62,26 @@ def lyapunov_series(
     k_p, k_d = as_gain(K_P, n, "K_P"), as_gain(K_D, n, "K_D")
     if tuple(log.joint_names) != tuple(names):
         raise ShapeMismatch(f"the log's joints {list(log.joint_names)} are not {robot.name}'s {list(names)}")
-    q_a, q_d, qdot_a, qdot_d, qdot_ref, t = log.q_a, log.q_d, log.v_a, log.v_d, log.v_t, log.t
+    q_a, q_d, v_a, v_d, v_t, t = log.q_a, log.q_d, log.v_a, log.v_d, log.v_t, log.t
     q_e = q_d - q_a
-    qdot_c = qdot_d - qdot_ref
+    v_c = v_d - v_t
     data = robot.model.createData()
     kinetic = np.empty(len(t))
-    for i, (q, v) in enumerate(zip(q_a, qdot_a)):
+    for i, (q, v) in enumerate(zip(q_a, v_a)):
         kinetic[i] = 0.5 * v @ robot.mass_matrix(robot.configuration(q), data) @ v
     V = kinetic + 0.5 * np.einsum("ij,j,ij->i", q_e, k_p, q_e)
-    dissipation = np.einsum("ij,j,ij->i", qdot_a, k_d, qdot_a)
+    dissipation = np.einsum("ij,j,ij->i", v_a, k_d, v_a)
     if form == "pd":
-        V_dot = np.einsum("ij,ij->i", qdot_ref + qdot_c, k_p * q_e + k_d * qdot_a) - dissipation
+        V_dot = np.einsum("ij,ij->i", v_t + v_c, k_p * q_e + k_d * v_a) - dissipation
     else:  # eq. (12) as printed
-        V_dot = np.einsum("ij,ij->i", qdot_ref - 2 * qdot_a + qdot_c, k_p * q_e) - dissipation
-    limit = velocity_bound(
-        q_e=q_e, qdot_a=qdot_a, qdot_ref=qdot_ref, qdot_c=qdot_c, K_P=k_p, K_D=k_d, form=form
-    )
+        V_dot = np.einsum("ij,ij->i", v_t - 2 * v_a + v_c, k_p * q_e) - dissipation
+    limit = velocity_bound(q_e=q_e, v_a=v_a, v_t=v_t, v_c=v_c, K_P=k_p, K_D=k_d, form=form)
     return LyapunovSeries(
         t=t,
         V=V,
         V_dot=V_dot,
         V_dot_measured=np.gradient(V, t) if len(t) > 1 else np.zeros_like(V),
         bound=limit.bound,
-        violated=limit.violated(qdot_c),
+        violated=limit.violated(v_c),
         joint_names=names,
     )

@@ -162,9 +162,9 @@ class _Linearisation:
         G_P = J_star_t @ (gain_p[:, None] * J_t)  # q̇_c = -G_P δq - G_D δq̇   (n, n)
         G_D = J_star_t @ (gain_d[:, None] * J_t)
         eye, zero = np.eye(n), np.zeros((n, n))
-        qdot_c = np.hstack([-G_P, -G_D, zero])  # (n, 3n)
+        v_c = np.hstack([-G_P, -G_D, zero])  # (n, 3n)
         dq = np.hstack([-T * G_P, -T * G_D, eye])  # δΔq_k  (n, 3n)
-        plant = np.hstack([self.Phi, np.zeros((2 * n, n))]) + self.Gamma @ np.vstack([dq, qdot_c])
+        plant = np.hstack([self.Phi, np.zeros((2 * n, n))]) + self.Gamma @ np.vstack([dq, v_c])
         A = np.vstack([plant, dq])  # (3n, 3n)
         basis = self._equilibria(G_P)
         s = basis.shape[1]

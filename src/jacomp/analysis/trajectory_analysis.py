@@ -133,8 +133,8 @@ def compare_damping(
         gain, error, used = (np.empty(len(J)) for _ in range(3))
         for i, (Ji, xdot) in enumerate(zip(J, demand)):
             solution = policy.solve(Ji, xdot)
-            gain[i] = np.linalg.norm(solution.qdot) / speed
-            error[i] = np.linalg.norm(Ji @ solution.qdot - xdot) / speed
+            gain[i] = np.linalg.norm(solution.v) / speed
+            error[i] = np.linalg.norm(Ji @ solution.v - xdot) / speed
             used[i] = solution.k
         results[name] = DampingComparison(gain, error, used)
     return results

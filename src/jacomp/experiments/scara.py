@@ -127,7 +127,7 @@ class ScaraLog:
     """Task errors Δx_c (N, m_t), m."""
     condition: NDArray[np.float64]
     """Estimated condition number of the stacked Jacobian (N,)."""
-    qdot_c_norm: NDArray[np.float64]
+    v_c_norm: NDArray[np.float64]
     """‖q̇_c‖ (N,), rad/s."""
     V: NDArray[np.float64]
     """The Lyapunov function of eq. (8) (N,), J."""
@@ -142,7 +142,7 @@ class ScaraLog:
         return len(self.t)
 
     def columns(self) -> dict[str, NDArray[np.float64]]:
-        """The CSV columns: t, q1..q4, hip_x, hip_y, foot_x, foot_y, err_*, condition, qdot_c_norm,
+        """The CSV columns: t, q1..q4, hip_x, hip_y, foot_x, foot_y, err_*, condition, v_c_norm,
         V, V_dot, V_dot_measured, bound_violations."""
         columns = {"t": self.t, **{f"q{i + 1}": self.q[:, i] for i in range(self.q.shape[1])}}
         for frame, positions in (("hip", self.hip), ("foot", self.foot)):
@@ -150,7 +150,7 @@ class ScaraLog:
         columns.update({f"err_{label}": self.x_err[:, i] for i, label in enumerate(self.error_labels)})
         return columns | {
             "condition": self.condition,
-            "qdot_c_norm": self.qdot_c_norm,
+            "v_c_norm": self.v_c_norm,
             "V": self.V,
             "V_dot": self.V_dot,
             "V_dot_measured": self.V_dot_measured,
@@ -251,7 +251,7 @@ def _plane_log(
 ) -> ScaraLog:
     """The experiment's log in plane coordinates, with the Lyapunov function V (eq. 8), V̇ for the
     PD law and measured, and the number of joints breaking the bound (14)."""
-    if raw.x_err is None or raw.condition is None or raw.qdot_c_norm is None:
+    if raw.x_err is None or raw.condition is None or raw.v_c_norm is None:
         raise ShapeMismatch("the Scara log needs a compensated run")
     plane_name = {"xyz"[world]: name for name, world in zip("xy", idx)}
     labels = []
@@ -267,7 +267,7 @@ def _plane_log(
         error_labels=tuple(labels),
         x_err=raw.x_err,
         condition=raw.condition,
-        qdot_c_norm=raw.qdot_c_norm,
+        v_c_norm=raw.v_c_norm,
         V=energy.V,
         V_dot=energy.V_dot,
         V_dot_measured=energy.V_dot_measured,

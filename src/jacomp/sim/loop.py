@@ -97,7 +97,7 @@ class SimulationLog:
     """Task errors Δx_c (N, m_t) (with a compensator)."""
     condition: NDArray[np.float64] | None = None
     """Estimated condition number of the stacked Jacobian (N,) (with a compensator)."""
-    qdot_c_norm: NDArray[np.float64] | None = None
+    v_c_norm: NDArray[np.float64] | None = None
     """‖q̇_c‖ (N,), rad/s (with a compensator)."""
 
     def __len__(self) -> int:
@@ -107,7 +107,7 @@ class SimulationLog:
         """The CSV columns by name: ``t``; per joint ``<joint>`` (q_a), ``<joint>_d``, ``<joint>_dot``
         (q̇_a), ``<joint>_dot_d``, ``<joint>_dot_t``; ``base_*``, ``<frame>_*``, ``zmp_x``, ``zmp_y``,
         ``zmp_margin``, ``contact_force``, ``feet_touch``, ``com_*``, the walk's columns (``support``,
-        ``com_plan_x``, ...), ``err_<label>``, ``condition``, ``qdot_c_norm``."""
+        ``com_plan_x``, ...), ``err_<label>``, ``condition``, ``v_c_norm``."""
         columns: dict[str, NDArray[np.float64]] = {"t": self.t}
         for values, suffix in (
             (self.q_a, ""),
@@ -133,8 +133,8 @@ class SimulationLog:
                 columns.update({name: values} if values.ndim == 1 else _axes(name, values))
         if self.x_err is not None:
             columns.update({f"err_{label}": self.x_err[:, i] for i, label in enumerate(self.labels)})
-        if self.condition is not None and self.qdot_c_norm is not None:
-            columns.update(condition=self.condition, qdot_c_norm=self.qdot_c_norm)
+        if self.condition is not None and self.v_c_norm is not None:
+            columns.update(condition=self.condition, v_c_norm=self.v_c_norm)
         return columns
 
     def write_csv(self, path: str | Path) -> Path:
@@ -230,7 +230,7 @@ def simulate(
     estimate and reference: ``support``, ``com_plan_*``, ``com_est_*``, ``com_ref_*``,
     ``zmp_plan_*``, ``zmp_meas_*``, ``zmp_cmd_*``, ``dcm_*``, ``dcm_plan_*``, ``offset_*``,
     ``base_est_*`` and ``swing_offset_*`` (m), with its task errors, ``condition`` and
-    ``qdot_c_norm``.
+    ``v_c_norm``.
     """
     robot = plant.robot
     if walker is not None and compensator is not None:
@@ -311,7 +311,7 @@ def simulate(
             q_d, v_d, correction = step.q_d, step.v_d, step.correction
             err_log[k] = correction.x_err
             cond_log[k] = correction.condition
-            norm_log[k] = correction.qdot_c_norm
+            norm_log[k] = correction.v_c_norm
             walk_log[k] = _walk_row(step)
         elif compensator is not None:
             try:
@@ -326,7 +326,7 @@ def simulate(
             q_d, v_d = correction.q_d, correction.v_d
             err_log[k] = correction.x_err
             cond_log[k] = correction.condition
-            norm_log[k] = correction.qdot_c_norm
+            norm_log[k] = correction.v_c_norm
         else:
             q_d, v_d = q_ref[k], v_ref[k]
         qd_log[k] = q_d
@@ -370,7 +370,7 @@ def simulate(
         labels=labels,
         x_err=err_log[cut] if compensated else None,
         condition=cond_log[cut] if compensated else None,
-        qdot_c_norm=norm_log[cut] if compensated else None,
+        v_c_norm=norm_log[cut] if compensated else None,
     )
 
 

@@ -117,6 +117,6 @@ class WholeBodyIK:
             residual = float(np.abs(stack.rhs).max())
             if residual < self.tolerance:
                 return IKResult(q, residual, iteration)
-            step = self._inverse.solve(stack.J, stack.rhs).qdot
+            step = self._inverse.solve(stack.J, stack.rhs).v
             q[robot.idx_q] = np.clip(q[robot.idx_q] + step, self._lower, self._upper)  # stay in limits
         return IKResult(q, residual, self.max_iterations)
