@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Any
+from typing import Any, TypeGuard, TypeVar, overload
 
 from ..errors import ConfigError
 
 _REQUIRED: Any = object()
+_Choice = TypeVar("_Choice", bound=str)
 
 
-def is_number(value: object) -> bool:
+def is_number(value: object) -> TypeGuard[float]:
     """An int or float that is not a bool (TOML's true is not a number)."""
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
@@ -52,8 +53,6 @@ class Table:
     ) -> float:
         """A finite number, >= ``minimum`` or > ``above`` when given."""
         value = self.value(key, default)
-        if value is None:
-            return value
         if not is_number(value) or not math.isfinite(value):
             raise self.error(key, f"expected a finite number, got {value!r}")
         if minimum is not None and value < minimum:
@@ -70,7 +69,15 @@ class Table:
             raise self.error(key, f"must be >= {minimum}, got {value!r}")
         return value
 
-    def text(self, key: str, *, default: Any = _REQUIRED, choices: Sequence[str] | None = None) -> str:
+    @overload
+    def text(self, key: str, *, default: str = ...) -> str: ...
+    @overload
+    def text(self, key: str, *, default: _Choice = ..., choices: Sequence[_Choice]) -> _Choice: ...
+    @overload
+    def text(self, key: str, *, default: None, choices: Sequence[_Choice]) -> _Choice | None: ...
+    def text(self, key: str, *, default: Any = _REQUIRED, choices: Sequence[str] | None = None) -> str | None:
+        """A non-empty string, one of ``choices`` when given (typed as they are); None only as the
+        ``default`` of an absent key."""
         value = self.value(key, default)
         if value is None:
             return value

@@ -11,7 +11,7 @@ import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, get_args
+from typing import Any, Literal, TypeVar, get_args
 
 from ..errors import ConfigError, InvalidParameter, JacompError
 from ..models import Robot, builtin_robots
@@ -34,7 +34,7 @@ __all__ = [
 
 ControllerKind = Literal["open_loop", "compensated"]
 """A campaign controller: the open-loop playback or the walking compensator."""
-CONTROLLER_KINDS: tuple[str, ...] = get_args(ControllerKind)
+CONTROLLER_KINDS: tuple[ControllerKind, ...] = get_args(ControllerKind)
 """Every `ControllerKind`."""
 _TOP_KEYS = ("name", "robot", "seed", "trials", "walk", "controllers", "common", "levels", "margins")
 
@@ -167,8 +167,7 @@ def _walk(top: Table, folder: Path, robot: str) -> Walk:
         )
     if "entry" in table and "database" not in table:
         raise table.error("entry", "only with database")
-    if "gait" in table:
-        gait = table.table("gait")
+    if (gait := table.table("gait")) is not None:
         fields = [f.name for f in dataclasses.fields(GaitParameters)]
         gait.check_keys(fields)
         try:
@@ -208,14 +207,18 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
         if kind == "compensated":
             stepping = _dataclass_table(table.table("stepping"), StepAdjustment)
             feedback = table.text("feedback", default=None, choices=FEEDBACKS)
-            chosen = _dataclass_table(table.table("gains"), FeedbackGains)
-            if chosen is not None:  # validated with the class's defaults, applied over the robot's
-                gains = tuple((key, getattr(chosen, key)) for key in table.table("gains").data)
+            gains_table = table.table("gains")
+            chosen = _dataclass_table(gains_table, FeedbackGains)
+            if chosen is not None and gains_table is not None:  # validated with the class's defaults,
+                gains = tuple((key, getattr(chosen, key)) for key in gains_table.data)  # over the robot's
         controllers.append(Controller(name, kind, feedback, gains, stepping))
     return tuple(controllers)
 
 
-def _dataclass_table(table: Table | None, kind: type):
+_Fields = TypeVar("_Fields", FeedbackGains, StepAdjustment)
+
+
+def _dataclass_table(table: Table | None, kind: type[_Fields]) -> _Fields | None:
     """A table of numbers as the dataclass ``kind`` (its fields are the valid keys), or None."""
     if table is None:
         return None

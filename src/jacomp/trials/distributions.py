@@ -123,8 +123,9 @@ class Choice:
     @property
     def bounds(self) -> tuple[float, float]:
         """The smallest and largest value a draw can take (-inf, inf when unbounded or not numbers)."""
-        if all(is_number(o) for o in self.options):
-            return (min(self.options), max(self.options))
+        numbers = [o for o in self.options if is_number(o)]
+        if len(numbers) == len(self.options):
+            return (min(numbers), max(numbers))
         return (-math.inf, math.inf)
 
 
@@ -210,7 +211,12 @@ def _checked(
     choices: tuple[str, ...] | None,
 ) -> Distribution:
     if choices is not None:
-        options = distribution.options if isinstance(distribution, Choice) else (distribution.value,)
+        if isinstance(distribution, Choice):
+            options = distribution.options
+        elif isinstance(distribution, Fixed):
+            options = (distribution.value,)
+        else:  # a number's distribution for a quantity of named values
+            raise table.error(key, f"expected one of {', '.join(choices)}, got {_describe(distribution)}")
         for option in options:
             if option not in choices:
                 raise table.error(key, f"unknown value {option!r}; valid: {', '.join(choices)}")

@@ -19,7 +19,7 @@ from contextlib import contextmanager
 from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 from .config import Campaign
-from .margins import bisect
+from .margins import Margins, bisect
 from .results import RecordKey, ResultsFile, TrialRecord, TrialTask
 from .runner import run_trial
 
@@ -91,26 +91,27 @@ def margin_falls(
     return chains
 
 
-def _margin_task(campaign: Campaign, seed: int, controller: str, falls: list[bool]) -> TrialTask | None:
-    size = bisect(campaign.margins, falls).next_size
+def _margin_task(margins: Margins, seed: int, controller: str, falls: list[bool]) -> TrialTask | None:
+    size = bisect(margins, falls).next_size
     if size is None:
         return None
-    return TrialTask("margin", campaign.margins.disturbance, seed, controller, len(falls), size)
+    return TrialTask("margin", margins.disturbance, seed, controller, len(falls), size)
 
 
 def pending_tasks(campaign: Campaign, records: Mapping[RecordKey, TrialRecord]) -> list[TrialTask]:
     """What can run now: the missing trials and the next step of every unfinished bisection."""
     tasks = [t for t in trial_tasks(campaign) if t.key not in records]
-    for (seed, controller), falls in margin_falls(campaign, records).items():
-        task = _margin_task(campaign, seed, controller, falls)
-        if task is not None:
-            tasks.append(task)
+    if campaign.margins is not None:
+        for (seed, controller), falls in margin_falls(campaign, records).items():
+            task = _margin_task(campaign.margins, seed, controller, falls)
+            if task is not None:
+                tasks.append(task)
     return tasks
 
 
 class _Tally:
     def __init__(self, campaign: Campaign, records: Mapping[RecordKey, TrialRecord]) -> None:
-        self.campaign = campaign
+        self.margins = campaign.margins
         self.done = 0
         self.falls = {c.name: [0, 0] for c in campaign.controllers}
         self.trials_total = len(trial_tasks(campaign))
@@ -122,7 +123,7 @@ class _Tally:
             self._count(record)
 
     def _chain(self, seed: int, controller: str, falls: list[bool]) -> None:
-        if bisect(self.campaign.margins, falls).next_size is None:
+        if self.margins is not None and bisect(self.margins, falls).next_size is None:
             self.margin_budget[(seed, controller)] = len(falls)
 
     def _count(self, record: TrialRecord) -> None:
@@ -161,12 +162,12 @@ def execute(
         store.append(record)
         records[record.key] = record
         chain = None
-        if record.task.kind == "margin":
+        if record.task.kind == "margin" and campaign.margins is not None:
             chain = chains[(record.task.trial, record.task.controller)]
             chain.append(record.fell)
-            task = _margin_task(campaign, record.task.trial, record.task.controller, chain)
-            if task is not None:
-                executor.submit(task)
+            step = _margin_task(campaign.margins, record.task.trial, record.task.controller, chain)
+            if step is not None:
+                executor.submit(step)
         tally.add(record, chain)
         if on_progress is not None:
             on_progress(tally.progress())

@@ -8,6 +8,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..atomic import save_figure
+from ..errors import InvalidParameter
 from .margins import UNITS, survival
 from .summary import CampaignSummary
 
@@ -44,6 +45,8 @@ def plot_fall_rates(summary: CampaignSummary, path: Path) -> Path:
 def plot_survival(summary: CampaignSummary, path: Path) -> Path:
     """Fraction of the seeds that survive each disturbance size, per controller (margins runs)."""
     margins = summary.campaign.margins
+    if margins is None:
+        raise InvalidParameter(f"campaign {summary.campaign.name!r} has no [margins]: no survival to plot")
     sizes = np.linspace(margins.low, margins.high, 200)
     fig = Figure(figsize=(6.5, 4.0), layout="constrained")
     ax = fig.add_subplot()

@@ -15,7 +15,7 @@ import math
 import zlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal, NamedTuple, get_args
+from typing import Any, Literal, NamedTuple, TypedDict, TypeVar, cast, get_args
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,7 +45,7 @@ __all__ = [
 
 Disturbance = Literal["payload", "slope", "push"]
 """A disturbance whose size the robustness margins bisect."""
-DISTURBANCES: tuple[str, ...] = get_args(Disturbance)
+DISTURBANCES: tuple[Disturbance, ...] = get_args(Disturbance)
 """Every `Disturbance`."""
 SIZE_KEY: dict[str, str] = {"payload": "fraction", "slope": "angle_deg", "push": "delta_v"}
 """The key that sets each disturbance's size (the robustness margins bisect it)."""
@@ -146,54 +146,65 @@ class ErrorLevel:
         )
 
 
+_Spec = TypeVar("_Spec", PayloadSpec, SlopeSpec, PushSpec)
+
+
 def parse_errors(table: Table, *, name: str, open_size: Disturbance | None = None) -> ErrorLevel:
     """An `ErrorLevel` from the `ERROR_KEYS` of a TOML table (the caller checks its other keys).
 
     ``open_size``: that disturbance's size is left to the margins' bisection (None here) and
     must not be given.
     """
-    kwargs: dict[str, object] = {}
-    positive = {"above": 0.0}
-    quantities = {
-        "mass_scale": positive,
-        "com_offset": {},
-        "friction": positive,
-        "encoder_offset_deg": {},
-        "servo_gain_scale": positive,
-        "effort_scale": positive,
-    }
-    for key, bounds in quantities.items():
-        if key in table:
-            kwargs[key] = parse_quantity(table, key, **bounds)
-    specs = {"payload": _payload, "slope": _slope, "push": _push}
-    for key, parse in specs.items():
+
+    def quantity(key: str, *, above: float | None = None) -> Distribution | None:
+        return parse_quantity(table, key, above=above) if key in table else None
+
+    def spec(key: Disturbance, parse: Callable[[Table, bool], _Spec]) -> _Spec | None:
         sub = table.table(key)
         if sub is None and open_size == key:
             sub = Table({}, path=table.path, key=table.where(key))
-        if sub is not None:
-            kwargs[key] = parse(sub, open_size == key)
+        return None if sub is None else parse(sub, open_size == key)
+
+    # keyword arguments run in order: the quantities, the disturbances, the sensors
+    return ErrorLevel(
+        name=name,
+        mass_scale=quantity("mass_scale", above=0.0),
+        com_offset=quantity("com_offset"),
+        friction=quantity("friction", above=0.0),
+        encoder_offset_deg=quantity("encoder_offset_deg"),
+        servo_gain_scale=quantity("servo_gain_scale", above=0.0),
+        effort_scale=quantity("effort_scale", above=0.0),
+        payload=spec("payload", _payload),
+        slope=spec("slope", _slope),
+        push=spec("push", _push),
+        sensors=_sensors(table),
+    )
+
+
+def _sensors(table: Table) -> dict[str, Distribution]:
     sensors = table.table("sensors")
-    if sensors is not None:
-        sensors.check_keys(SENSOR_KEYS)
-        kwargs["sensors"] = {key: parse_quantity(sensors, key, minimum=0.0) for key in sensors.data}
-    return ErrorLevel(name=name, **kwargs)
+    if sensors is None:
+        return {}
+    sensors.check_keys(SENSOR_KEYS)
+    return {key: parse_quantity(sensors, key, minimum=0.0) for key in sensors.data}
 
 
-def _size(table: Table, key: str, open_size: bool, **bounds: float) -> Distribution | None:
+def _size(
+    table: Table, key: str, open_size: bool, *, minimum: float | None = None, above: float | None = None
+) -> Distribution | None:
     if open_size:
         if key in table:
             raise table.error(key, "the margins' bisection sets it: remove it here")
         return None
-    return parse_quantity(table, key, **bounds)
+    return parse_quantity(table, key, minimum=minimum, above=above)
 
 
 def _payload(table: Table, open_size: bool) -> PayloadSpec:
     table.check_keys(("fraction", "body", "offset"))
-    return PayloadSpec(
-        fraction=_size(table, "fraction", open_size, above=0.0),
-        body=table.text("body", default="torso"),
-        offset=table.numbers("offset", 3, default=(0.0, 0.0, 0.0)),
-    )
+    fraction = _size(table, "fraction", open_size, above=0.0)
+    body = table.text("body", default="torso")
+    x, y, z = table.numbers("offset", 3, default=(0.0, 0.0, 0.0))
+    return PayloadSpec(fraction=fraction, body=body, offset=(x, y, z))
 
 
 def _slope(table: Table, open_size: bool) -> SlopeSpec:
@@ -235,6 +246,20 @@ class Nominal(NamedTuple):
     """Sample period of the walk, s."""
 
 
+class _ModelErrorArguments(TypedDict, total=False):
+    """The `ModelErrors` fields a draw sets (the others keep their defaults)."""
+
+    mass_scale: Mapping[str, float]
+    com_offset: Mapping[str, tuple[float, float, float]]
+    payload: Payload
+    slope: Slope
+    friction: float
+    encoder_offset: tuple[float, ...]
+    servo_gain_scale: tuple[float, ...]
+    effort_scale: float
+    pushes: tuple[Push, ...]
+
+
 class PlantDraw(NamedTuple):
     """One trial's plant: the model errors, the sensor model and what was drawn (JSON-ready)."""
 
@@ -252,19 +277,21 @@ def stream(seed: int, group: str, index: int, quantity: str) -> np.random.Genera
 def draw_plant(level: ErrorLevel, nominal: Nominal, *, seed: int, group: str, index: int) -> PlantDraw:
     """Draw trial ``index`` of ``level``: the same result for the same arguments, on any machine."""
 
-    def draw(name: str, distribution: Distribution, size: int | None = None) -> Any:
+    def draw(name: str, distribution: Distribution | None, size: int | None = None) -> Any:
+        if distribution is None:  # a size left open for the margins, drawn before `with_size`
+            raise InvalidParameter(f"{name} has no value: the margins' bisection sets it")
         return distribution.draw(stream(seed, group, index, name), size)
 
     bodies, joints = list(nominal.bodies), nominal.joints
     parameters: dict[str, object] = {}
-    errors: dict[str, object] = {}
+    errors: _ModelErrorArguments = {}
     scales = dict.fromkeys(bodies, 1.0)
     if level.mass_scale is not None:
         scales = dict(zip(bodies, (float(s) for s in draw("mass_scale", level.mass_scale, len(bodies)))))
         errors["mass_scale"] = parameters["mass_scale"] = scales
     if level.com_offset is not None:
         offsets = draw("com_offset", level.com_offset, 3 * len(bodies)).reshape(-1, 3)
-        com_offset = {b: tuple(float(v) for v in o) for b, o in zip(bodies, offsets)}
+        com_offset = {b: (float(x), float(y), float(z)) for b, (x, y, z) in zip(bodies, offsets)}
         errors["com_offset"] = com_offset
         parameters["com_offset"] = {b: list(o) for b, o in com_offset.items()}
     payload_mass = 0.0
@@ -282,12 +309,13 @@ def draw_plant(level: ErrorLevel, nominal: Nominal, *, seed: int, group: str, in
     if level.slope is not None:
         angle = float(draw("slope.angle_deg", level.slope.angle_deg))
         direction = str(draw("slope.direction", level.slope.direction))
-        errors["slope"] = Slope(math.radians(angle), direction)
+        # parsed among get_args(SlopeDirection), and checked again by Slope
+        errors["slope"] = Slope(math.radians(angle), cast("SlopeDirection", direction))
         parameters["slope"] = {"angle_deg": angle, "direction": direction}
-    for key in ("friction", "effort_scale"):
-        distribution = getattr(level, key)
-        if distribution is not None:
-            errors[key] = parameters[key] = float(draw(key, distribution))
+    if level.friction is not None:
+        errors["friction"] = parameters["friction"] = float(draw("friction", level.friction))
+    if level.effort_scale is not None:
+        errors["effort_scale"] = parameters["effort_scale"] = float(draw("effort_scale", level.effort_scale))
     if level.encoder_offset_deg is not None:
         degrees = [float(v) for v in draw("encoder_offset_deg", level.encoder_offset_deg, len(joints))]
         errors["encoder_offset"] = tuple(math.radians(v) for v in degrees)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import statistics
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -119,7 +119,7 @@ def summarise_margins(
     return summaries
 
 
-def survival(values: Sequence[float], sizes: Sequence[float]) -> list[float]:
+def survival(values: Sequence[float], sizes: Iterable[float]) -> list[float]:
     """Fraction of the seeds whose margin is at least each of ``sizes``."""
     n = len(values)
     return [sum(v >= s for v in values) / n if n else math.nan for s in sizes]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal, NamedTuple
@@ -49,9 +50,9 @@ class TrialRecord:
     """A finished trial: what ran, what was drawn, and the playback summary."""
 
     task: TrialTask
-    parameters: dict[str, object] = field(default_factory=dict)
+    parameters: Mapping[str, object] = field(default_factory=dict)
     """The drawn plant errors (`jacomp.trials.levels.PlantDraw.parameters`)."""
-    summary: dict[str, object] = field(default_factory=dict)
+    summary: Mapping[str, object] = field(default_factory=dict)
     """`jacomp.sim.playback.Playback.summary` without the timing (so that reruns compare equal)."""
     error: str | None = None
     """A jacomp error raised inside the playback (the controller gave up: counted as a fall)."""

@@ -20,6 +20,7 @@ from ..trajectory.database import open_database
 from ..trajectory.files import Trajectory, read_trajectory
 from ..trajectory.gait import generate_gait
 from ..walking import WalkingCompensator, WalkPlan
+from ._toml import is_number
 from .config import Campaign, Walk
 from .distributions import Choice, Fixed
 from .levels import ErrorLevel, Nominal, PlantDraw, draw_plant
@@ -46,8 +47,10 @@ def prepare(robot_name: str, walk: Walk) -> Setup:
         trajectory = generate_gait(robot, walk.gait).trajectory
     elif walk.file is not None:
         trajectory = read_trajectory(walk.file, robot=robot)
-    else:
+    elif walk.database is not None and walk.entry is not None:
         trajectory = open_database(walk.database).load(walk.entry, robot=robot)
+    else:
+        raise InvalidParameter(f"{walk}: give a gait, a file, or a database and its entry")
     plant = MujocoPlant(robot)
     bodies = {plant.model.body(b).name: float(plant.model.body_mass[b]) for b in range(1, plant.model.nbody)}
     has_plan = "plan_support" in trajectory.plan
@@ -60,8 +63,10 @@ def draw_task(campaign: Campaign, task: TrialTask, nominal: Nominal) -> PlantDra
     """The plant of ``task``: it depends on the level (or margin size) and the trial, not the controller."""
     if task.kind == "trial":
         level, group = campaign.level(task.level), f"level:{task.level}"
-    else:
+    elif campaign.margins is not None and task.size is not None:
         level, group = campaign.margins.level(task.size), "margins"
+    else:
+        raise InvalidParameter(f"{task}: a margin step needs the campaign's [margins] and a size")
     return draw_plant(level, nominal, seed=campaign.seed, group=group, index=task.trial)
 
 
@@ -140,7 +145,9 @@ def _check_bounds(level: ErrorLevel, nominal: Nominal) -> None:
         values = (
             delay.options if isinstance(delay, Choice) else (delay.value,) if isinstance(delay, Fixed) else ()
         )
-        if not values or any(abs(v / nominal.T - round(v / nominal.T)) > 1e-6 for v in values):
+        if not values or any(
+            not is_number(v) or abs(v / nominal.T - round(v / nominal.T)) > 1e-6 for v in values
+        ):
             raise InvalidParameter(
                 f"sensors.delay must be a whole number of samples of T = {nominal.T} s "
                 "(a value or a choice of them)"

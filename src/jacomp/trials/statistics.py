@@ -126,7 +126,8 @@ def summarise_arm(records: Sequence[TrialRecord], reference: Sequence[TrialRecor
 
 
 def _values(records: Iterable[TrialRecord], key: str) -> list[float]:
-    return [float(v) for r in records if (v := r.summary.get(key)) is not None]
+    """The number ``key`` of each record's summary that has one (a JSON number: int or float)."""
+    return [float(v) for r in records if isinstance(v := r.summary.get(key), (int, float))]
 
 
 def _median(values: Sequence[float]) -> float | None:

@@ -93,7 +93,7 @@ class GainWarning(UserWarning):
 
 Feedback = Literal["com", "zmp", "dcm"]
 """The walking feedback laws: CoM, ZMP or DCM (docs/walking.md)."""
-FEEDBACKS: tuple[str, ...] = get_args(Feedback)
+FEEDBACKS: tuple[Feedback, ...] = get_args(Feedback)
 """Every `Feedback`."""
 
 
@@ -197,7 +197,7 @@ def default_feedback(robot: Robot) -> Feedback:
         raise RobotModelError(
             f"{robot.name}: [walking] feedback must be one of {', '.join(FEEDBACKS)}, got {feedback!r}"
         )
-    return feedback  # type: ignore[return-value]
+    return feedback
 
 
 STANDING_TIME_CONSTANT = {"com": 0.5, "zmp": 4.0, "dcm": 4.0}
