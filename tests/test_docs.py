@@ -22,8 +22,8 @@ PACKAGE = griffe.load("jacomp", search_paths=["src"], resolve_aliases=False)
 
 
 def documented(name: str, member: str) -> bool:
-    """The static docstring (griffe, as mkdocstrings renders it) or, for a method that overrides
-    a documented one, the inherited docstring."""
+    """The static docstring, as mkdocstrings renders it (griffe: a method that overrides a
+    documented one shows no docstring unless it has its own)."""
     obj = PACKAGE[f"{name}.{member}".removeprefix("jacomp.")]
     while obj.is_alias:
         obj = obj.final_target
@@ -43,9 +43,10 @@ def test_every_public_name_has_a_docstring(name):
         if not inspect.isclass(obj) or not obj.__module__.startswith("jacomp"):
             continue
         for attribute, value in vars(obj).items():
-            function = value.fget if isinstance(value, property) else value
-            if attribute.startswith("_") or not (inspect.isfunction(function) or isinstance(value, property)):
+            if isinstance(value, (staticmethod, classmethod)):
+                value = value.__func__
+            if attribute.startswith("_") or not (inspect.isfunction(value) or isinstance(value, property)):
                 continue
-            if not inspect.getdoc(getattr(obj, attribute)):  # inherits an overridden method's docstring
+            if not documented(name, f"{symbol}.{attribute}"):
                 missing.append(f"{symbol}.{attribute}")
     assert not missing, f"{name}: no docstring for {', '.join(missing)}"

@@ -146,7 +146,7 @@ class Compensator:
 
     @property
     def dq(self) -> NDArray[np.float64]:
-        """The accumulated correction Δq (n,) (a copy)."""
+        """The accumulated correction Δq (n,), rad (m for a prismatic joint), a copy."""
         return self._dq.copy() if self._core is None else self._core.dq
 
     @property

@@ -65,6 +65,7 @@ class ManipulabilityDamping(_AdaptiveDamping):
         positive(self.k0, "k0 (largest damping)")
 
     def damping_from_sigma(self, sigma: NDArray[np.float64]) -> NDArray[np.float64]:
+        """k from the manipulability w = Π σ_i of the singular values sigma (..., m)."""
         w = np.prod(sigma, axis=-1)
         return np.where(w < self.w0, self.k0 * (1.0 - w / self.w0) ** 2, 0.0)
 
@@ -81,6 +82,7 @@ class SigmaMinDamping(_AdaptiveDamping):
         positive(self.k_max, "k_max (largest damping)")
 
     def damping_from_sigma(self, sigma: NDArray[np.float64]) -> NDArray[np.float64]:
+        """k from the smallest singular value σ_m, the last of sigma (..., m)."""
         sigma_min = sigma[..., -1]
         return np.where(sigma_min < self.epsilon, (1.0 - (sigma_min / self.epsilon) ** 2) * self.k_max, 0.0)
 

@@ -41,6 +41,7 @@ class InverseSolution(NamedTuple):
     """q̇_c = J^# rhs (or J^* rhs) with the conditioning of the factorised matrix."""
 
     v: NDArray[np.float64]
+    """The joint velocities J^# rhs (n,), rad/s (m/s for a prismatic joint) for rhs in m/s, rad/s."""
     condition: float
     """Estimated cond(J J^T + k I), inf when it is singular."""
     k: float
@@ -152,7 +153,7 @@ class PseudoInverse:
         return InverseSolution(y.dot(jacobian), condition, 0.0)  # y^T J = (J^T y)^T
 
     def matrix(self, jacobian: ArrayLike) -> NDArray[np.float64]:
-        """J^# (n, m)."""
+        """The pseudoinverse J^# = J^T (J J^T)^-1 (n, m) of J (m, n), eq. (2)."""
         jacobian = _check_matrix(jacobian)
         x, condition = _factor(jacobian, 0.0, jacobian)
         if condition > self.max_condition:
@@ -181,7 +182,7 @@ class SRInverse:
         return InverseSolution(y.dot(jacobian), condition, self.k)  # y^T J = (J^T y)^T
 
     def matrix(self, jacobian: ArrayLike) -> NDArray[np.float64]:
-        """J^* (n, m)."""
+        """The SR-inverse J^* = J^T (J J^T + k I)^-1 (n, m) of J (m, n), eq. (16)."""
         jacobian = _check_matrix(jacobian)
         x, condition = _factor(jacobian, self.k, jacobian)
         if math.isinf(condition):

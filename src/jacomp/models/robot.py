@@ -155,7 +155,8 @@ class Robot:
         return q
 
     def frame_placement(self, q: ArrayLike, frame: str) -> pin.SE3:
-        """Placement of ``frame`` in the world at configuration q (a convenience, not hot path)."""
+        """Placement (``pin.SE3``, translation in m) of ``frame`` in the world at configuration q
+        (a convenience, not the hot path)."""
         fid = self.frame_id(frame)
         data = self.model.createData()
         pin.framesForwardKinematics(self.model, data, as_vector(q, self.nq, "q"))

@@ -423,7 +423,7 @@ class MujocoPlant:
         self.data.ctrl[self._act] = self._ctrl
 
     def advance(self, steps: int) -> None:
-        """Run ``steps`` physics steps with the current commands (and any push due)."""
+        """Run ``steps`` physics steps of `timestep` s with the current commands (and any push due)."""
         if not self._pushes:
             mujoco.mj_step(self.model, self.data, nstep=steps)
             return
@@ -449,7 +449,8 @@ class MujocoPlant:
                 self.data.xfrc_applied[body, :3] += push.force
 
     def ground_contact(self) -> GroundContact:
-        """Centre of pressure of the floor contacts and the soles that touch the floor."""
+        """Centre of pressure (m, world) and normal force (N) of the floor contacts, and the soles that
+        touch the floor."""
         model, data = self.model, self.data
         force = np.zeros(6)
         total, moment = 0.0, np.zeros(2)
@@ -485,7 +486,7 @@ class MujocoPlant:
         return self.data.subtree_com[self._root].copy()
 
     def site_placement(self, frame: str) -> pin.SE3:
-        """World placement of a frame that was added as a site."""
+        """World placement (``pin.SE3``, translation in m) of a frame that was added as a site."""
         site = self._site(frame)
         return pin.SE3(self.data.site_xmat[site].reshape(3, 3).copy(), self.data.site_xpos[site].copy())
 
@@ -496,7 +497,7 @@ class MujocoPlant:
             raise FrameNotFound(frame, self.site_names, robot="the plant's sites") from None
 
     def site_position(self, frame: str) -> NDArray[np.float64]:
-        """World position of a frame that was added as a site."""
+        """World position (3,), m, of a frame that was added as a site."""
         return self.data.site_xpos[self._site(frame)].copy()
 
 

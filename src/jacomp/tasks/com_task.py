@@ -35,12 +35,15 @@ class ComTask(Task):
         return Kinematics(frames=(), com=True)
 
     def value(self, data: pin.Data) -> NDArray[np.float64]:
+        """The whole-body CoM (3,) in the world frame, m."""
         return data.com[0]
 
     def jacobian(self, data: pin.Data) -> NDArray[np.float64]:
+        """J_com (m, nv) of the selected axes, world frame, in Pinocchio's v (m/s per unit of v)."""
         return data.Jcom[self.rows]
 
     def jacobian_writer(self, data: pin.Data, out: NDArray[np.float64]) -> Writer:
+        """A function copying the selected rows of ``data.Jcom`` into ``out`` (m, nv)."""
         jacobian, rows = data.Jcom, self._row_index  # (3, nv) view, updated in place
 
         def write() -> None:
@@ -49,6 +52,7 @@ class ComTask(Task):
         return write
 
     def error_writer(self, data: pin.Data, out: NDArray[np.float64]) -> Writer:
+        """A function writing Δx_c = x_d - CoM (m,), m, in the selected axes into ``out``."""
         com, rows, x_d = data.com[0], self._row_index, self._x_d_rows  # views, updated in place
 
         def write() -> None:

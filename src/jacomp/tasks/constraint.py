@@ -64,7 +64,7 @@ class Constraint:
         return (self.task.jacobian_writer(data, jacobian), copier(self._c, rhs))
 
     def jacobian(self, data: pin.Data) -> NDArray[np.float64]:
-        """J_c (m, nv)."""
+        """J_c (m, nv) of the held task, in Pinocchio's v (the constraint J_c q̇ = c)."""
         return self.task.jacobian(data)
 
     def __repr__(self) -> str:

@@ -75,6 +75,7 @@ class FrameTask(Task):
         return np.concatenate([placement.translation, pin.log3(placement.rotation)])
 
     def capture_target(self, data: pin.Data) -> None:
+        """Hold the frame's current placement: its position and, for angular rows, its rotation."""
         super().capture_target(data)
         self._R_d = data.oMf[self.frame_id].rotation.copy()
 
@@ -90,10 +91,12 @@ class FrameTask(Task):
         super().set_target(x_d, xdot_d)
 
     def jacobian(self, data: pin.Data) -> NDArray[np.float64]:
+        """The frame Jacobian (m, nv), world-aligned (linear rows m/s, angular rad/s per unit of v)."""
         jac = pin.getFrameJacobian(self.robot.model, data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
         return jac[self.rows]
 
     def error(self, data: pin.Data) -> NDArray[np.float64]:
+        """Δx_c (m,): x_d - x_a on the position rows (m), log3(R_d R_aᵀ) on the angular rows (rad)."""
         placement = data.oMf[self.frame_id]
         err_linear = self._x_d[self._linear] - placement.translation[self._linear]
         if not self._has_orientation:
@@ -102,6 +105,7 @@ class FrameTask(Task):
         return np.concatenate([err_linear, err_angular])
 
     def jacobian_writer(self, data: pin.Data, out: NDArray[np.float64]) -> Writer:
+        """A function writing the selected rows of the world-aligned frame Jacobian into ``out`` (m, nv)."""
         get, model, frame_id, rows = pin.getFrameJacobian, self.robot.model, self.frame_id, self._row_index
         world_aligned = pin.LOCAL_WORLD_ALIGNED
 
@@ -111,6 +115,7 @@ class FrameTask(Task):
         return write
 
     def error_writer(self, data: pin.Data, out: NDArray[np.float64]) -> Writer:
+        """A function writing `error` into ``out`` (m,): in place for position rows only."""
         if self._has_orientation:
             return super().error_writer(data, out)
         translation, axes = data.oMf[self.frame_id].translation, self._linear  # view, updated in place

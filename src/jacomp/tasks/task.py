@@ -125,7 +125,7 @@ class Task(ABC):
         """J (m, nv) of the selected coordinates, world-aligned, in Pinocchio's v."""
 
     def error(self, data: pin.Data) -> NDArray[np.float64]:
-        """Δx_c = x_d - x_a (m,) in the selected axes."""
+        """Δx_c = x_d - x_a (m,) in the selected axes: m for positions, rad for rotations."""
         return self._x_d_rows - self.value(data)[self._row_index]
 
     def writers(

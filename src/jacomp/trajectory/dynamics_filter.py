@@ -44,7 +44,7 @@ class FilterResult(NamedTuple):
 
     @property
     def residual(self) -> ZmpResidual:
-        """The residual of the returned motion."""
+        """The residual of the returned motion: median and worst multibody ZMP - plan ZMP, m."""
         return self.residuals[-1]
 
     @property

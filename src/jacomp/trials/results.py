@@ -81,6 +81,7 @@ class TrialRecord:
 
     @classmethod
     def from_json(cls, line: dict) -> TrialRecord:
+        """The record of one line of the results file (the inverse of `to_json`)."""
         task = TrialTask(
             line["kind"],
             line["level"],

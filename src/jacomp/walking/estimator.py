@@ -132,6 +132,7 @@ class GroundTruth(StateEstimator):
         self.plant = plant
 
     def update(self, m: Measurement, stance: int) -> RobotState:
+        """The plant's true state and the floor's centre of pressure (m, world); ``m``, ``stance`` unused."""
         q, v = self.plant.state()
         kinematics = self._kinematics(q, v)
         contact = self.plant.ground_contact()
