@@ -33,7 +33,7 @@ namespace
     return nb::cast(Array(data, {static_cast<size_t>(x.size())}, owner), nb::rv_policy::move);
   }
 
-  /// One step; on success ``factory(q_d, v_d, dq, qdot_c, x_err, condition, qdot_c_norm, scale)``
+  /// One step; on success ``factory(q_d, v_d, dq, v_c, x_err, condition, v_c_norm, scale)``
   /// (jacomp.Correction), else the Status: one call per sample from Python.
   nb::object step_into(
     Compensator & compensator, const Vector & q_t, const Vector & v_t, const Vector & q_a, const Vector & v_a,
@@ -43,7 +43,7 @@ namespace
     if (status != Status::OK)
       return nb::cast(status);
     const Correction & c = compensator.correction();
-    return factory(copy(c.q_d), copy(c.v_d), copy(c.dq), copy(c.qdot_c), copy(c.x_err), c.condition, c.qdot_c_norm, c.scale);
+    return factory(copy(c.q_d), copy(c.v_d), copy(c.dq), copy(c.v_c), copy(c.x_err), c.condition, c.v_c_norm, c.scale);
   }
 } // namespace
 

@@ -29,7 +29,7 @@ namespace
   /// none) and the planned CoM (3, or none).
   struct Trajectory
   {
-    double period = 0.0;
+    double T = 0.0; ///< sample period, s
     std::vector<Eigen::VectorXd> joints, base, com;
   };
 
@@ -101,7 +101,7 @@ namespace
     }
     if (times.size() < 2)
       throw std::invalid_argument(path + ": fewer than two samples");
-    trajectory.period = times[1] - times[0];
+    trajectory.T = times[1] - times[0];
     return trajectory;
   }
 
@@ -188,7 +188,7 @@ int main(int argc, char ** argv)
     RobotStub robot(model, joints, options.T);
     robot.start(trajectory.joints[0], trajectory.base.empty() ? nullptr : &trajectory.base[0]);
 
-    const double duration = (trajectory.joints.size() - 1) * trajectory.period;
+    const double duration = (trajectory.joints.size() - 1) * trajectory.T;
     const long ticks = static_cast<long>((seconds > 0 ? std::min(seconds, duration) : duration) / options.T);
     std::vector<double> step_us(static_cast<size_t>(ticks)), late_us(static_cast<size_t>(ticks));
     Eigen::VectorXd q_t(joints.n), v_t(joints.n), base(7), com(3), com_velocity(3);
@@ -204,10 +204,10 @@ int main(int argc, char ** argv)
       const auto woke = Clock::now();
       // q_t at 1 kHz: linear between the file's samples (v_t their difference quotient)
       const double t = k * options.T;
-      const size_t i = std::min(static_cast<size_t>(t / trajectory.period), trajectory.joints.size() - 2);
-      const double u = t / trajectory.period - static_cast<double>(i);
+      const size_t i = std::min(static_cast<size_t>(t / trajectory.T), trajectory.joints.size() - 2);
+      const double u = t / trajectory.T - static_cast<double>(i);
       q_t = (1 - u) * trajectory.joints[i] + u * trajectory.joints[i + 1];
-      v_t = (trajectory.joints[i + 1] - trajectory.joints[i]) / trajectory.period;
+      v_t = (trajectory.joints[i + 1] - trajectory.joints[i]) / trajectory.T;
       const Eigen::VectorXd * planned_base = nullptr;
       if (!trajectory.base.empty())
       {
@@ -218,7 +218,7 @@ int main(int argc, char ** argv)
       if (follow_com)
       {
         com = (1 - u) * trajectory.com[i] + u * trajectory.com[i + 1];
-        com_velocity = (trajectory.com[i + 1] - trajectory.com[i]) / trajectory.period;
+        com_velocity = (trajectory.com[i + 1] - trajectory.com[i]) / trajectory.T;
         for (Eigen::Index r = 0; r < x_d.size(); ++r)
           x_d[r] = com[com_task->rows()[r]], xdot_d[r] = com_velocity[com_task->rows()[r]];
         com_task->set_target(x_d, xdot_d);

@@ -36,11 +36,11 @@ namespace jacomp
       throw std::invalid_argument("limiter gains of " + std::to_string(limiter_->size()) + " joints, expected " + std::to_string(n));
     inverse_->resize(m, n);
     dq_ = Eigen::VectorXd::Zero(n);
-    correction_.q_d = correction_.v_d = correction_.dq = correction_.qdot_c = Eigen::VectorXd::Zero(n);
+    correction_.q_d = correction_.v_d = correction_.dq = correction_.v_c = Eigen::VectorXd::Zero(n);
     correction_.x_err = Eigen::VectorXd::Zero(stack_.m_t());
     J_blocked_ = Eigen::MatrixXd::Zero(m, n);
     blocked_ = Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(n, false);
-    qdot_c_ = posture_ = q_e_ = qdot_a_ = dq_new_ = q_d_ = v_d_ = Eigen::VectorXd::Zero(n);
+    v_c_ = posture_ = q_e_ = v_a_ = dq_new_ = q_d_ = v_d_ = Eigen::VectorXd::Zero(n);
     rhs_ = Eigen::VectorXd::Zero(m);
   }
 
@@ -77,7 +77,7 @@ namespace jacomp
     if (solution_.status == Status::OK && limits_.policy() == LimitPolicy::SCALE)
     {
       // joints at a stop leave the solution, the others make up for them
-      limits_.blocking(q_t, v_t, dq_, qdot_c_, T_, blocked_);
+      limits_.blocking(q_t, v_t, dq_, v_c_, T_, blocked_);
       if (blocked_.any() && !blocked_.all())
       {
         J_blocked_ = stack_.J();
@@ -101,16 +101,16 @@ namespace jacomp
       for (Eigen::Index j = 0; j < joints.n; ++j)
       {
         q_e_[j] = q_t[j] + dq_[j] - q_a[joints.idx_q[j]];
-        qdot_a_[j] = v_a[joints.idx_v[j]];
+        v_a_[j] = v_a[joints.idx_v[j]];
       }
-      scale = limiter_->scale(qdot_c_, q_e_, qdot_a_, v_t);
-      qdot_c_ *= scale;
+      scale = limiter_->scale(v_c_, q_e_, v_a_, v_t);
+      v_c_ *= scale;
     }
-    if (status == Status::OK && !all_finite(qdot_c_))
+    if (status == Status::OK && !all_finite(v_c_))
       status = failure_.status = Status::NON_FINITE_RESULT;
     double limited = 1.0;
     if (status == Status::OK)
-      status = limits_.apply(q_t, v_t, dq_, qdot_c_, T_, dq_new_, q_d_, v_d_, limited, failure_);
+      status = limits_.apply(q_t, v_t, dq_, v_c_, T_, dq_new_, q_d_, v_d_, limited, failure_);
     if (status != Status::OK)
     {
       if (capturing) // nothing may stay changed: targets captured by this call are released
@@ -121,10 +121,10 @@ namespace jacomp
     correction_.q_d = q_d_;
     correction_.v_d = v_d_;
     correction_.dq = dq_;
-    correction_.qdot_c = qdot_c_;
+    correction_.v_c = v_c_;
     correction_.x_err = stack_.x_err();
     correction_.condition = solution_.condition;
-    correction_.qdot_c_norm = std::sqrt(qdot_c_.dot(qdot_c_));
+    correction_.v_c_norm = std::sqrt(v_c_.dot(v_c_));
     correction_.scale = scale * limited;
     return Status::OK;
   }
@@ -132,7 +132,7 @@ namespace jacomp
   InverseSolution Compensator::solve(const Eigen::MatrixXd & J, bool frozen)
   {
     if (posture_gain_ == 0.0)
-      return inverse_->solve(J, stack_.rhs(), qdot_c_);
+      return inverse_->solve(J, stack_.rhs(), v_c_);
     // the posture task in the null space: u + J^#(rhs - J u), u = -posture_gain Δq
     posture_ = dq_ * -posture_gain_;
     if (frozen)
@@ -141,8 +141,8 @@ namespace jacomp
           posture_[j] = 0.0;
     rhs_ = stack_.rhs();
     rhs_.noalias() -= J * posture_;
-    const InverseSolution solution = inverse_->solve(J, rhs_, qdot_c_);
-    qdot_c_ += posture_;
+    const InverseSolution solution = inverse_->solve(J, rhs_, v_c_);
+    v_c_ += posture_;
     return solution;
   }
 

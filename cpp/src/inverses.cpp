@@ -192,7 +192,7 @@ namespace jacomp
   InverseSolution PseudoInverse::solve(
     const Eigen::Ref<const Eigen::MatrixXd> & J,
     const Eigen::Ref<const Eigen::VectorXd> & rhs,
-    Eigen::Ref<Eigen::VectorXd> qdot)
+    Eigen::Ref<Eigen::VectorXd> v)
   {
     InverseSolution solution;
     solution.condition = gram_.solve(J, 0.0, rhs, y_);
@@ -203,7 +203,7 @@ namespace jacomp
       solution.status = Status::SINGULAR_JACOBIAN;
       return solution;
     }
-    qdot.noalias() = J.transpose() * y_;
+    v.noalias() = J.transpose() * y_;
     return solution;
   }
 
@@ -226,7 +226,7 @@ namespace jacomp
     double k,
     const Eigen::Ref<const Eigen::MatrixXd> & J,
     const Eigen::Ref<const Eigen::VectorXd> & rhs,
-    Eigen::Ref<Eigen::VectorXd> qdot)
+    Eigen::Ref<Eigen::VectorXd> v)
   {
     InverseSolution solution;
     solution.condition = gram_.solve(J, k, rhs, y_);
@@ -236,16 +236,16 @@ namespace jacomp
       solution.status = Status::SINGULAR_JACOBIAN;
       return solution;
     }
-    qdot.noalias() = J.transpose() * y_;
+    v.noalias() = J.transpose() * y_;
     return solution;
   }
 
   InverseSolution SRInverse::solve(
     const Eigen::Ref<const Eigen::MatrixXd> & J,
     const Eigen::Ref<const Eigen::VectorXd> & rhs,
-    Eigen::Ref<Eigen::VectorXd> qdot)
+    Eigen::Ref<Eigen::VectorXd> v)
   {
-    return solve_with(k_, J, rhs, qdot);
+    return solve_with(k_, J, rhs, v);
   }
 
   std::unique_ptr<Inverse> SRInverse::clone() const { return std::make_unique<SRInverse>(k_); }
@@ -288,9 +288,9 @@ namespace jacomp
   InverseSolution ManipulabilityDamping::solve(
     const Eigen::Ref<const Eigen::MatrixXd> & J,
     const Eigen::Ref<const Eigen::VectorXd> & rhs,
-    Eigen::Ref<Eigen::VectorXd> qdot)
+    Eigen::Ref<Eigen::VectorXd> v)
   {
-    return sr_.solve_with(damping(J), J, rhs, qdot);
+    return sr_.solve_with(damping(J), J, rhs, v);
   }
 
   std::unique_ptr<Inverse> ManipulabilityDamping::clone() const
@@ -325,9 +325,9 @@ namespace jacomp
   InverseSolution SigmaMinDamping::solve(
     const Eigen::Ref<const Eigen::MatrixXd> & J,
     const Eigen::Ref<const Eigen::VectorXd> & rhs,
-    Eigen::Ref<Eigen::VectorXd> qdot)
+    Eigen::Ref<Eigen::VectorXd> v)
   {
-    return sr_.solve_with(damping(J), J, rhs, qdot);
+    return sr_.solve_with(damping(J), J, rhs, v);
   }
 
   std::unique_ptr<Inverse> SigmaMinDamping::clone() const
@@ -366,7 +366,7 @@ namespace jacomp
   InverseSolution SelectivelyDampedLS::solve(
     const Eigen::Ref<const Eigen::MatrixXd> & J,
     const Eigen::Ref<const Eigen::VectorXd> & rhs,
-    Eigen::Ref<Eigen::VectorXd> qdot)
+    Eigen::Ref<Eigen::VectorXd> v)
   {
     InverseSolution solution;
     solution.k = std::numeric_limits<double>::quiet_NaN();
@@ -404,7 +404,7 @@ namespace jacomp
     clamp_max_abs(step_, gamma_max_);
     const double ratio = sigma[0] / sigma[rank - 1];
     solution.condition = rank == J.rows() ? ratio * ratio : INF;
-    qdot = step_ / T_;
+    v = step_ / T_;
     return solution;
   }
 

@@ -76,14 +76,14 @@ namespace jacomp
     const Eigen::Ref<const Eigen::VectorXd> & q_t,
     const Eigen::Ref<const Eigen::VectorXd> & v_t,
     const Eigen::Ref<const Eigen::VectorXd> & dq,
-    const Eigen::Ref<const Eigen::VectorXd> & qdot_c,
+    const Eigen::Ref<const Eigen::VectorXd> & v_c,
     double T,
     Eigen::Ref<Eigen::Matrix<bool, Eigen::Dynamic, 1>> blocked) const
   {
     for (Eigen::Index j = 0; j < size(); ++j)
     {
-      const double q_d = q_t[j] + dq[j] + T * qdot_c[j];
-      blocked[j] = q_d < lower_[j] || q_d > upper_[j] || std::abs(v_t[j] + qdot_c[j]) > velocity_[j];
+      const double q_d = q_t[j] + dq[j] + T * v_c[j];
+      blocked[j] = q_d < lower_[j] || q_d > upper_[j] || std::abs(v_t[j] + v_c[j]) > velocity_[j];
     }
   }
 
@@ -91,7 +91,7 @@ namespace jacomp
     const Eigen::Ref<const Eigen::VectorXd> & q_t,
     const Eigen::Ref<const Eigen::VectorXd> & v_t,
     const Eigen::Ref<const Eigen::VectorXd> & dq,
-    Eigen::Ref<Eigen::VectorXd> qdot_c,
+    Eigen::Ref<Eigen::VectorXd> v_c,
     double T,
     Eigen::Ref<Eigen::VectorXd> dq_new,
     Eigen::Ref<Eigen::VectorXd> q_d,
@@ -102,9 +102,9 @@ namespace jacomp
     bool inside = true;
     for (Eigen::Index j = 0; j < size(); ++j)
     {
-      dq_new[j] = qdot_c[j] * T + dq[j];
+      dq_new[j] = v_c[j] * T + dq[j];
       q_d[j] = q_t[j] + dq_new[j];
-      v_d[j] = v_t[j] + qdot_c[j];
+      v_d[j] = v_t[j] + v_c[j];
       inside = inside && q_d[j] >= lower_[j] && q_d[j] <= upper_[j] && std::abs(v_d[j]) <= velocity_[j];
     }
     scale = 1.0;
@@ -137,25 +137,25 @@ namespace jacomp
     // the largest s in [0, 1] that keeps q_t + Δq + T s q̇_c and q̇_t + s q̇_c within the limits
     for (Eigen::Index j = 0; j < size(); ++j)
     {
-      const double step = qdot_c[j] * T, base = q_t[j] + dq[j];
+      const double step = v_c[j] * T, base = q_t[j] + dq[j];
       const double to_upper = upper_[j] - base, to_lower = lower_[j] - base;
       if (step > 0.0 && to_upper * sign(step) >= 0.0)
         scale = std::min(scale, to_upper / step);
       if (step < 0.0 && to_lower * sign(step) >= 0.0)
         scale = std::min(scale, to_lower / step);
       const double v_up = velocity_[j] - v_t[j], v_down = -velocity_[j] - v_t[j];
-      if (qdot_c[j] > 0.0 && v_up * sign(qdot_c[j]) >= 0.0)
-        scale = std::min(scale, v_up / qdot_c[j]);
-      if (qdot_c[j] < 0.0 && v_down * sign(qdot_c[j]) >= 0.0)
-        scale = std::min(scale, v_down / qdot_c[j]);
+      if (v_c[j] > 0.0 && v_up * sign(v_c[j]) >= 0.0)
+        scale = std::min(scale, v_up / v_c[j]);
+      if (v_c[j] < 0.0 && v_down * sign(v_c[j]) >= 0.0)
+        scale = std::min(scale, v_down / v_c[j]);
     }
     scale = std::max(0.0, scale);
     for (Eigen::Index j = 0; j < size(); ++j) // clip only what s = 0 cannot fix
     {
-      qdot_c[j] = qdot_c[j] * scale;
+      v_c[j] = v_c[j] * scale;
       const double base = q_t[j] + dq[j];
-      q_d[j] = std::min(std::max(base + T * qdot_c[j], lower_[j]), upper_[j]);
-      v_d[j] = std::min(std::max(v_t[j] + qdot_c[j], -velocity_[j]), velocity_[j]);
+      q_d[j] = std::min(std::max(base + T * v_c[j], lower_[j]), upper_[j]);
+      v_d[j] = std::min(std::max(v_t[j] + v_c[j], -velocity_[j]), velocity_[j]);
       dq_new[j] = q_d[j] - q_t[j];
     }
     return Status::OK;
@@ -174,33 +174,33 @@ namespace jacomp
   }
 
   double LyapunovLimiter::scale(
-    const Eigen::Ref<const Eigen::VectorXd> & qdot_c,
+    const Eigen::Ref<const Eigen::VectorXd> & v_c,
     const Eigen::Ref<const Eigen::VectorXd> & q_e,
-    const Eigen::Ref<const Eigen::VectorXd> & qdot_a,
-    const Eigen::Ref<const Eigen::VectorXd> & qdot_ref) const
+    const Eigen::Ref<const Eigen::VectorXd> & v_a,
+    const Eigen::Ref<const Eigen::VectorXd> & v_t) const
   {
     bool capped = false, undefined = false; // np.min propagates NaN
     double smallest = INF;
     for (Eigen::Index j = 0; j < size(); ++j)
     {
-      const double damping = K_D_[j] * (qdot_a[j] * qdot_a[j]);
+      const double damping = K_D_[j] * (v_a[j] * v_a[j]);
       double s, bound;
       if (form_ == BoundForm::DERIVED)
       {
         s = sign(q_e[j]);
-        bound = damping / (K_P_[j] * q_e[j]) - qdot_ref[j] + 2 * qdot_a[j];
+        bound = damping / (K_P_[j] * q_e[j]) - v_t[j] + 2 * v_a[j];
       }
       else
       {
-        const double divisor = K_P_[j] * q_e[j] + K_D_[j] * qdot_a[j];
+        const double divisor = K_P_[j] * q_e[j] + K_D_[j] * v_a[j];
         s = sign(divisor);
-        bound = damping / divisor - qdot_ref[j];
+        bound = damping / divisor - v_t[j];
       }
-      if (!(s * qdot_c[j] > 0.0)) // the bound caps α on this joint only
+      if (!(s * v_c[j] > 0.0)) // the bound caps α on this joint only
         continue;
       capped = true;
       const double room = s * bound; // <= 0: no α > 0 satisfies the bound
-      const double ratio = room > 0.0 ? bound / qdot_c[j] : 0.0;
+      const double ratio = room > 0.0 ? bound / v_c[j] : 0.0;
       undefined = undefined || std::isnan(ratio);
       smallest = std::min(smallest, ratio);
     }

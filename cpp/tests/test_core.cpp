@@ -48,14 +48,14 @@ TEST_CASE("SR-inverse: the closed form, the augmented least squares, the conditi
   const double k = 1e-3;
   SRInverse inverse(k);
   inverse.resize(5, 12);
-  Eigen::VectorXd qdot(12);
-  const InverseSolution solution = inverse.solve(J, rhs, qdot);
+  Eigen::VectorXd v(12);
+  const InverseSolution solution = inverse.solve(J, rhs, v);
   CHECK(solution.status == Status::OK);
   const Eigen::MatrixXd G = J * J.transpose() + k * Eigen::MatrixXd::Identity(5, 5);
-  CHECK_CLOSE(qdot, J.transpose() * G.ldlt().solve(rhs), 1e-12);
+  CHECK_CLOSE(v, J.transpose() * G.ldlt().solve(rhs), 1e-12);
   // eq. (15) with W = I: min |J q - rhs|^2 + k |q|^2
   const Eigen::MatrixXd normal = J.transpose() * J + k * Eigen::MatrixXd::Identity(12, 12);
-  CHECK_CLOSE(qdot, normal.ldlt().solve(J.transpose() * rhs), 1e-10);
+  CHECK_CLOSE(v, normal.ldlt().solve(J.transpose() * rhs), 1e-10);
   // dpocon's estimate is a lower bound of the 1-norm condition, within a factor m
   const double exact = exact_condition_1(G);
   CHECK(solution.condition <= exact * (1 + 1e-12));
@@ -77,20 +77,20 @@ TEST_CASE("pseudoinverse: J J^# rhs = rhs, and singular Jacobians are refused")
   const Eigen::VectorXd rhs = random_matrix(4, 1, 4);
   PseudoInverse pseudo(1e12);
   pseudo.resize(4, 7);
-  Eigen::VectorXd qdot(7);
-  CHECK(pseudo.solve(J, rhs, qdot).status == Status::OK);
-  CHECK_CLOSE(J * qdot, rhs, 1e-12);
+  Eigen::VectorXd v(7);
+  CHECK(pseudo.solve(J, rhs, v).status == Status::OK);
+  CHECK_CLOSE(J * v, rhs, 1e-12);
   J.row(3) = J.row(2); // rank loss
-  const InverseSolution singular = pseudo.solve(J, rhs, qdot);
+  const InverseSolution singular = pseudo.solve(J, rhs, v);
   CHECK(singular.status == Status::SINGULAR_JACOBIAN);
   CHECK(singular.limit == 1e12);
   SRInverse undamped(0.0);
   undamped.resize(4, 7);
-  CHECK(undamped.solve(Eigen::MatrixXd::Zero(4, 7), rhs, qdot).status == Status::SINGULAR_JACOBIAN);
+  CHECK(undamped.solve(Eigen::MatrixXd::Zero(4, 7), rhs, v).status == Status::SINGULAR_JACOBIAN);
   // damped, the same rank-deficient J is fine
   SRInverse damped(1e-4);
   damped.resize(4, 7);
-  CHECK(damped.solve(J, rhs, qdot).status == Status::OK);
+  CHECK(damped.solve(J, rhs, v).status == Status::OK);
 }
 
 TEST_CASE("damping policies: the weighting of their rule, SDLS bounded and equal to J^# for small steps")
@@ -172,17 +172,17 @@ TEST_CASE("the stack: the support frame held, J maps joint velocities to task ve
   const Eigen::VectorXd q = configuration(model, 0.3, 7);
   stack.update(q, Eigen::VectorXd::Zero(model.nv));
   CHECK(stack.J().rows() == 7 && stack.J().cols() == model.nv - 6);
-  const Eigen::VectorXd qdot = random_matrix(model.nv - 6, 1, 8);
+  const Eigen::VectorXd v_joints = random_matrix(model.nv - 6, 1, 8);
   // the base velocity that keeps the support still: S_b v_b + S_j q̇ = 0 (WORLD frame Jacobian)
   pinocchio::Data data(model);
   pinocchio::computeJointJacobians(model, data, q);
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(6, model.nv);
   pinocchio::getFrameJacobian(model, data, support, pinocchio::WORLD, S);
   Eigen::VectorXd v(model.nv);
-  v.tail(model.nv - 6) = qdot;
-  v.head<6>() = -S.leftCols<6>().lu().solve(S.rightCols(model.nv - 6) * qdot);
+  v.tail(model.nv - 6) = v_joints;
+  v.head<6>() = -S.leftCols<6>().lu().solve(S.rightCols(model.nv - 6) * v_joints);
   CHECK((S * v).norm() < 1e-12);
-  CHECK_CLOSE(stack.J_full() * v, stack.J() * qdot, 1e-12);
+  CHECK_CLOSE(stack.J_full() * v, stack.J() * v_joints, 1e-12);
   // a support switch: now the right sole is held
   CHECK(stack.set_support(static_cast<int>(model.getFrameId("rleg_effector_body"))) == Status::OK);
   CHECK(stack.set_support(-1) == Status::INVALID_ARGUMENT);
@@ -285,13 +285,13 @@ TEST_CASE("the scale policy keeps every command within the limits")
 
   // the scale: the largest s in [0, 1] for q_t + Δq + T s q̇_c and q̇_t + s q̇_c, direction kept
   const JointLimits limits(Eigen::Vector3d(-1.0, -1.0, -1.0), Eigen::Vector3d(1.0, 1.0, 0.2), Eigen::Vector3d(0.5, 10, 100));
-  Eigen::Vector3d qdot_c(1.0, -2.0, 50.0), dq_new, q_d, v_d;
+  Eigen::Vector3d v_c(1.0, -2.0, 50.0), dq_new, q_d, v_d;
   const Eigen::Vector3d q_0 = Eigen::Vector3d::Zero(), dq(0.0, 0.0, 0.1);
   double s = 0.0;
   Failure failure;
-  CHECK(limits.apply(q_0, q_0, dq, qdot_c, 0.004, dq_new, q_d, v_d, s, failure) == Status::OK);
+  CHECK(limits.apply(q_0, q_0, dq, v_c, 0.004, dq_new, q_d, v_d, s, failure) == Status::OK);
   CHECK(std::abs(s - 0.5) < 1e-15); // joint 2 reaches 0.2 at s = 0.1 / (50 T) = 0.5, joint 0 0.5 rad/s at s = 0.5
-  CHECK_CLOSE(qdot_c, Eigen::Vector3d(0.5, -1.0, 25.0), 1e-15);
+  CHECK_CLOSE(v_c, Eigen::Vector3d(0.5, -1.0, 25.0), 1e-15);
   CHECK_CLOSE(q_d, Eigen::Vector3d(0.002, -0.004, 0.2), 1e-15);
   CHECK_CLOSE(dq_new, q_d, 0.0);
 }
@@ -299,13 +299,13 @@ TEST_CASE("the scale policy keeps every command within the limits")
 TEST_CASE("the Lyapunov limiter: the derived bound of eq. (14) by hand")
 {
   LyapunovLimiter limiter(Eigen::VectorXd::Constant(2, 100.0), Eigen::VectorXd::Constant(2, 10.0));
-  const Eigen::Vector2d q_e(0.1, -0.2), qdot_a(0.5, 0.0), qdot_ref(0.0, 0.0);
+  const Eigen::Vector2d q_e(0.1, -0.2), v_a(0.5, 0.0), v_t(0.0, 0.0);
   // joint 0: b = 10 * 0.25 / (100 * 0.1) + 2 * 0.5 = 1.25, q̇_c = 2.5 > 0 capped to α = 0.5
-  CHECK(std::abs(limiter.scale(Eigen::Vector2d(2.5, 0.0), q_e, qdot_a, qdot_ref) - 0.5) < 1e-15);
-  CHECK(limiter.scale(Eigen::Vector2d(1.0, 0.0), q_e, qdot_a, qdot_ref) == 1.0);
+  CHECK(std::abs(limiter.scale(Eigen::Vector2d(2.5, 0.0), q_e, v_a, v_t) - 0.5) < 1e-15);
+  CHECK(limiter.scale(Eigen::Vector2d(1.0, 0.0), q_e, v_a, v_t) == 1.0);
   // joint 1: sign -1, b = 0: any q̇_c < 0 breaks it, α = 0
-  CHECK(limiter.scale(Eigen::Vector2d(0.0, -1.0), q_e, qdot_a, qdot_ref) == 0.0);
-  CHECK(limiter.scale(Eigen::Vector2d(0.0, 1.0), q_e, qdot_a, qdot_ref) == 1.0);
+  CHECK(limiter.scale(Eigen::Vector2d(0.0, -1.0), q_e, v_a, v_t) == 0.0);
+  CHECK(limiter.scale(Eigen::Vector2d(0.0, 1.0), q_e, v_a, v_t) == 1.0);
 }
 
 int main() { return jacomp_test::run_all(); }

@@ -20,10 +20,10 @@ namespace jacomp
     Eigen::VectorXd q_d;    ///< q_t + Δq (n), rad
     Eigen::VectorXd v_d;    ///< q̇_t + q̇_c (n), rad/s
     Eigen::VectorXd dq;     ///< Δq (n), rad
-    Eigen::VectorXd qdot_c; ///< J^#(q_a) [ẋ_c; c] (n), eq. (2), rad/s
+    Eigen::VectorXd v_c; ///< J^#(q_a) [ẋ_c; c] (n), eq. (2), rad/s
     Eigen::VectorXd x_err;  ///< Δx_c (m_t)
     double condition = 0.0; ///< estimated cond(J J^T + k I)
-    double qdot_c_norm = 0.0;
+    double v_c_norm = 0.0;
     double scale = 1.0; ///< factor of the Lyapunov limiter and the joint limits
   };
 
@@ -96,7 +96,7 @@ namespace jacomp
     // workspaces
     Eigen::MatrixXd J_blocked_;
     Eigen::Matrix<bool, Eigen::Dynamic, 1> blocked_;
-    Eigen::VectorXd qdot_c_, posture_, rhs_, q_e_, qdot_a_, dq_new_, q_d_, v_d_;
+    Eigen::VectorXd v_c_, posture_, rhs_, q_e_, v_a_, dq_new_, q_d_, v_d_;
     InverseSolution solution_;
   };
 } // namespace jacomp

@@ -21,7 +21,7 @@ namespace jacomp
     InverseSolution solve(
       const Eigen::Ref<const Eigen::MatrixXd> & J,
       const Eigen::Ref<const Eigen::VectorXd> & rhs,
-      Eigen::Ref<Eigen::VectorXd> qdot) override;
+      Eigen::Ref<Eigen::VectorXd> v) override;
     std::unique_ptr<Inverse> clone() const override;
 
   private:
@@ -42,7 +42,7 @@ namespace jacomp
     InverseSolution solve(
       const Eigen::Ref<const Eigen::MatrixXd> & J,
       const Eigen::Ref<const Eigen::VectorXd> & rhs,
-      Eigen::Ref<Eigen::VectorXd> qdot) override;
+      Eigen::Ref<Eigen::VectorXd> v) override;
     std::unique_ptr<Inverse> clone() const override;
 
   private:
@@ -64,7 +64,7 @@ namespace jacomp
     InverseSolution solve(
       const Eigen::Ref<const Eigen::MatrixXd> & J,
       const Eigen::Ref<const Eigen::VectorXd> & rhs,
-      Eigen::Ref<Eigen::VectorXd> qdot) override;
+      Eigen::Ref<Eigen::VectorXd> v) override;
     std::unique_ptr<Inverse> clone() const override;
 
   private:

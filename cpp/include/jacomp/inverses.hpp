@@ -60,7 +60,7 @@ namespace jacomp
     virtual InverseSolution solve(
       const Eigen::Ref<const Eigen::MatrixXd> & J,
       const Eigen::Ref<const Eigen::VectorXd> & rhs,
-      Eigen::Ref<Eigen::VectorXd> qdot) = 0;
+      Eigen::Ref<Eigen::VectorXd> v) = 0;
     virtual std::unique_ptr<Inverse> clone() const = 0;
   };
 
@@ -75,7 +75,7 @@ namespace jacomp
     InverseSolution solve(
       const Eigen::Ref<const Eigen::MatrixXd> & J,
       const Eigen::Ref<const Eigen::VectorXd> & rhs,
-      Eigen::Ref<Eigen::VectorXd> qdot) override;
+      Eigen::Ref<Eigen::VectorXd> v) override;
     std::unique_ptr<Inverse> clone() const override;
 
   private:
@@ -95,13 +95,13 @@ namespace jacomp
     InverseSolution solve(
       const Eigen::Ref<const Eigen::MatrixXd> & J,
       const Eigen::Ref<const Eigen::VectorXd> & rhs,
-      Eigen::Ref<Eigen::VectorXd> qdot) override;
+      Eigen::Ref<Eigen::VectorXd> v) override;
     /// The same with the weighting ``k`` of this sample (the damping policies).
     InverseSolution solve_with(
       double k,
       const Eigen::Ref<const Eigen::MatrixXd> & J,
       const Eigen::Ref<const Eigen::VectorXd> & rhs,
-      Eigen::Ref<Eigen::VectorXd> qdot);
+      Eigen::Ref<Eigen::VectorXd> v);
     std::unique_ptr<Inverse> clone() const override;
 
   private:

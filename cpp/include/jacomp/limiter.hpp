@@ -23,10 +23,10 @@ namespace jacomp
     BoundForm form() const { return form_; }
     /// α for q̇_c given q_e = q_d - q_a, q̇_a and q̇_ref (all n).
     double scale(
-      const Eigen::Ref<const Eigen::VectorXd> & qdot_c,
+      const Eigen::Ref<const Eigen::VectorXd> & v_c,
       const Eigen::Ref<const Eigen::VectorXd> & q_e,
-      const Eigen::Ref<const Eigen::VectorXd> & qdot_a,
-      const Eigen::Ref<const Eigen::VectorXd> & qdot_ref) const;
+      const Eigen::Ref<const Eigen::VectorXd> & v_a,
+      const Eigen::Ref<const Eigen::VectorXd> & v_t) const;
 
   private:
     Eigen::VectorXd K_P_, K_D_;

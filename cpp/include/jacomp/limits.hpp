@@ -45,7 +45,7 @@ namespace jacomp
       const Eigen::Ref<const Eigen::VectorXd> & q_t,
       const Eigen::Ref<const Eigen::VectorXd> & v_t,
       const Eigen::Ref<const Eigen::VectorXd> & dq,
-      const Eigen::Ref<const Eigen::VectorXd> & qdot_c,
+      const Eigen::Ref<const Eigen::VectorXd> & v_c,
       double T,
       Eigen::Ref<Eigen::Matrix<bool, Eigen::Dynamic, 1>> blocked) const;
     /// The command for q̇_c (limited in place) added to Δq: writes dq_new, q_d, v_d and the
@@ -54,7 +54,7 @@ namespace jacomp
       const Eigen::Ref<const Eigen::VectorXd> & q_t,
       const Eigen::Ref<const Eigen::VectorXd> & v_t,
       const Eigen::Ref<const Eigen::VectorXd> & dq,
-      Eigen::Ref<Eigen::VectorXd> qdot_c,
+      Eigen::Ref<Eigen::VectorXd> v_c,
       double T,
       Eigen::Ref<Eigen::VectorXd> dq_new,
       Eigen::Ref<Eigen::VectorXd> q_d,
