@@ -241,3 +241,32 @@ def test_core_refuses_what_it_cannot_compute() -> None:
         jc.Compensator(robot, [jc.FrameTask(robot, "foot", axes="xy")], inverse=Custom(), backend="core")
     with pytest.raises(jc.InvalidParameter, match="backend must be"):
         jc.Compensator(robot, [jc.FrameTask(robot, "foot", axes="xy")], backend="fortran")
+
+
+WALK_TOLERANCE = 1e-9
+"""q_d of two closed-loop walks, rad: each step agrees to 1e-12, and the plant, the estimator and
+the feedback laws run on what the steps commanded (measured: at most 2.2e-16 on biped17)."""
+
+
+@pytest.mark.slow
+def test_a_compensated_walk_is_the_same_on_both_backends() -> None:
+    from jacomp.sim import JointPD
+    from jacomp.sim.playback import play
+    from jacomp.trajectory.footsteps import GaitParameters
+    from jacomp.trajectory.gait import generate_gait
+    from jacomp.walking import WalkingCompensator
+
+    robot = _robot("biped17")
+    trajectory = generate_gait(robot, GaitParameters(steps=3, length=0.06)).trajectory
+    logs = []
+    for backend in ("python", "core"):
+        walker = WalkingCompensator(robot, trajectory, feedback="zmp", backend=backend)
+        assert {c.backend for c in walker._compensators} == {backend}
+        result = play(robot, trajectory, JointPD(robot), walker=walker)
+        assert not result.fell and result.simulated == pytest.approx(len(trajectory) * trajectory.period)
+        logs.append(result.log)
+    python, core = logs
+    q_t = trajectory.q[: len(python.t)]
+    assert np.abs(python.q_d - q_t).max() > 1e-3  # the walk is compensated: Δq is not zero
+    np.testing.assert_allclose(core.q_d, python.q_d, rtol=0, atol=WALK_TOLERANCE)
+    np.testing.assert_allclose(core.v_d, python.v_d, rtol=0, atol=WALK_TOLERANCE)

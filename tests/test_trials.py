@@ -12,6 +12,7 @@ from scipy.stats import binomtest
 
 import jacomp as jc
 from jacomp.cli import main
+from jacomp.compensator import default_backend
 from jacomp.errors import CampaignMismatch, ConfigError, ResultsFormatError
 from jacomp.trials import (
     CONFIG_NAME,
@@ -108,6 +109,8 @@ CONFIG_ERRORS = [  # (in the campaign above, replace, by, and the message says)
     ("gait = {steps", 'file = "walk.csv"\ngait = {steps', "give exactly one of gait, file, database"),
     ("steps = 2", "steps = 0", "walk.gait: steps must be a whole number >= 1"),
     ("trials = 2", "trials = 2.5", "trials: expected a whole number"),
+    ('feedback = "zmp"', 'feedback = "zmp"\nbackend = "cpp"', "unknown value 'cpp'; valid: python, core"),
+    ('kind = "open_loop"', 'kind = "open_loop"\nbackend = "core"', "controllers[0].backend: unknown key"),
 ]
 
 
@@ -129,6 +132,22 @@ def test_config_reads_every_part(tmp_path):
     assert all(level.mass_scale == campaign.levels[0].mass_scale for level in campaign.levels)
     assert campaign.margins.disturbance == "push" and campaign.margins.errors.push.delta_v is None
     assert campaign.margins.level(0.5).push.delta_v.value == 0.5
+
+
+def test_config_backend_of_a_compensated_controller(tmp_path, monkeypatch):
+    import jacomp.trials.config
+
+    campaign = parse(CAMPAIGN, tmp_path)
+    assert campaign.controllers[0].backend is None  # open loop: no compensator
+    assert campaign.controllers[1].backend == default_backend()
+    python = parse(CAMPAIGN.replace('feedback = "zmp"', 'feedback = "zmp"\nbackend = "python"'), tmp_path)
+    assert python.controllers[1].backend == "python"
+    monkeypatch.setattr(jacomp.trials.config, "default_backend", lambda: "python")  # no jacomp_core
+    assert parse(CAMPAIGN, tmp_path).controllers[1].backend == "python"
+    with pytest.raises(ConfigError) as error:
+        parse(CAMPAIGN.replace('feedback = "zmp"', 'feedback = "zmp"\nbackend = "core"'), tmp_path)
+    assert "controllers[1].backend: 'core' needs the jacomp_core module" in str(error.value)
+    assert "valid here: python" in str(error.value)
 
 
 @pytest.mark.slow

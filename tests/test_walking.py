@@ -350,6 +350,8 @@ def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
         assert column in header
     assert main(["play", "biped17", str(walk), "--compensate", "lqr"]) == 2
     assert "invalid choice: 'lqr'" in capsys.readouterr().err
+    assert main(["play", "biped17", str(walk), "--compensate", "com", "--backend", "fortran"]) == 2
+    assert "--backend: invalid choice: 'fortran' (choose from 'python', 'core')" in capsys.readouterr().err
     assert main(["play", "biped17", str(walk), "--compensate", "com", "--learning-rate", "2"]) == 2
     assert "--learning-rate: 2 is outside its valid range [0, 1]" in capsys.readouterr().err
 

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import functools
+import importlib
 import itertools
 import math
 from collections.abc import Sequence
-from typing import Literal, NamedTuple, NoReturn
+from typing import Literal, NamedTuple, NoReturn, get_args
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -29,7 +31,7 @@ from .stack import TaskStack
 from .state import RobotState
 from .tasks import Constraint, Task
 
-__all__ = ["DEFAULT_T", "Backend", "Compensator", "Correction"]
+__all__ = ["BACKENDS", "DEFAULT_T", "Backend", "Compensator", "Correction", "default_backend"]
 
 DEFAULT_T = 0.004
 """Sample period T of the compensation loop in seconds: the paper's 4 ms (Sec. IV-A)."""
@@ -42,6 +44,20 @@ zero or unnormalised quaternion, which would be a rotation of another size."""
 
 Backend = Literal["python", "core"]
 """Where the step runs: this module (the reference) or the C++ core (``jacomp_core``, docs/core.md)."""
+BACKENDS: tuple[str, ...] = get_args(Backend)
+"""Every `Backend`."""
+
+
+@functools.cache
+def default_backend() -> Backend:
+    """The backend of the simulation loop and the trials: ``"core"`` where the ``jacomp_core``
+    module is installed (the same results to 1e-12, faster), else ``"python"``. `Compensator`
+    itself defaults to the reference, ``"python"``."""
+    try:
+        importlib.import_module("jacomp_core")
+    except ImportError:
+        return "python"
+    return "core"
 
 
 class Correction(NamedTuple):
@@ -119,8 +135,9 @@ class Compensator:
         self._input_buffers = tuple(self._inputs[a:b] for a, b in itertools.pairwise(bounds))
         self._q_t, self._v_t, self._q_a, self._v_a = self._input_buffers
         self._input_shapes = tuple(x.shape for x in self._input_buffers)
-        if backend not in ("python", "core"):
-            raise InvalidParameter(f"backend must be 'python' or 'core', got {backend!r}")
+        if backend not in BACKENDS:
+            choices = ", ".join(map(repr, BACKENDS))
+            raise InvalidParameter(f"backend must be one of {choices}, got {backend!r}")
         self.backend = backend
         self._core = None if backend == "python" else CoreBackend(self)
 

@@ -144,7 +144,12 @@ def _walker(
         )
     try:
         return WalkingCompensator(
-            robot, trajectory, feedback=args.compensate, gains=gains, estimator=estimator
+            robot,
+            trajectory,
+            feedback=args.compensate,
+            gains=gains,
+            estimator=estimator,
+            backend=args.backend,
         )
     except TrajectoryFormatError as exc:  # the plan of a trajectory in memory: name its file
         if exc.path != str(args.trajectory):
@@ -265,6 +270,14 @@ def _parser_play(sub: _Commands) -> None:
         "--ground-truth",
         action="store_true",
         help="feed the simulator's state instead of the sensors (diagnosis)",
+    )
+    from ..compensator import BACKENDS
+
+    play.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        help="with --compensate: the compensator's step in Python or in the C++ core (default: core "
+        "where jacomp_core is installed)",
     )
     play.add_argument("--log", type=Path, help="write the simulation log as CSV")
     play.add_argument("--summary", type=Path, help="write the run's figures as JSON")

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, TypeVar, get_args
 
+from ..compensator import BACKENDS, Backend, default_backend
 from ..errors import ConfigError, InvalidParameter, JacompError
 from ..models import Robot, builtin_robots
 from ..trajectory.database import open_database
@@ -62,6 +63,8 @@ class Controller:
     (`FeedbackGains.for_robot`); empty: the compensator's default gains."""
     stepping: StepAdjustment | None = None
     """Step adjustment of the compensator (`jacomp.walking.StepAdjustment`), None: none."""
+    backend: Backend | None = None
+    """Where the compensator's step runs (`jacomp.Compensator`); None for open loop."""
 
     def feedback_gains(self, robot: Robot) -> FeedbackGains:
         """The compensator's gains on ``robot``: its description's, then the campaign's."""
@@ -197,13 +200,16 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
     for table in tables:
         kind = table.text("kind", choices=CONTROLLER_KINDS)
         table.check_keys(
-            ("name", "kind") if kind == "open_loop" else ("name", "kind", "feedback", "gains", "stepping")
+            ("name", "kind")
+            if kind == "open_loop"
+            else ("name", "kind", "feedback", "gains", "stepping", "backend")
         )
         name = table.text("name")
         if any(c.name == name for c in controllers):
             raise table.error("name", f"controller {name!r} is named twice")
         feedback, stepping = None, None
         gains: tuple[tuple[str, float], ...] = ()
+        backend: Backend | None = None
         if kind == "compensated":
             stepping = _dataclass_table(table.table("stepping"), StepAdjustment)
             feedback = table.text("feedback", default=None, choices=FEEDBACKS)
@@ -211,8 +217,21 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
             chosen = _dataclass_table(gains_table, FeedbackGains)
             if chosen is not None and gains_table is not None:  # validated with the class's defaults,
                 gains = tuple((key, getattr(chosen, key)) for key in gains_table.data)  # over the robot's
-        controllers.append(Controller(name, kind, feedback, gains, stepping))
+            backend = _backend(table)
+        controllers.append(Controller(name, kind, feedback, gains, stepping, backend))
     return tuple(controllers)
+
+
+def _backend(table: Table) -> Backend:
+    """The ``backend`` key of a compensated controller (default: `default_backend`)."""
+    backend = table.text("backend", default=default_backend(), choices=BACKENDS)
+    if backend == "core" and default_backend() != "core":
+        raise table.error(
+            "backend",
+            "'core' needs the jacomp_core module, which does not import here (install it with "
+            "`pip install --no-build-isolation ./cpp`, docs/core.md); valid here: python",
+        )
+    return backend
 
 
 _Fields = TypeVar("_Fields", FeedbackGains, StepAdjustment)

@@ -84,6 +84,7 @@ def run_trial(campaign: Campaign, task: TrialTask) -> TrialRecord:
             feedback=controller.feedback,
             gains=controller.feedback_gains(setup.robot),
             stepping=controller.stepping,
+            backend=controller.backend,
         )
         sensors = Sensors(plant, T=setup.trajectory.T, model=draw.sensors, seed=draw.noise_seed)
     try:

@@ -23,7 +23,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import non_negative
-from ..compensator import Compensator, Correction
+from ..compensator import Backend, Compensator, Correction, default_backend
 from ..errors import InvalidParameter, RobotModelError
 from ..inverses import Inverse, SRInverse
 from ..models.robot import Robot
@@ -102,6 +102,8 @@ class WalkingCompensator:
     that much wider than planned, so that a swing foot clears a stance foot it would strike.
     ``stepping`` (a `StepAdjustment`) moves the landing point of each swing toward where the
     measured DCM says the robot must land (`jacomp.walking.stepping`), for pushes.
+    ``backend`` runs the two compensators' step in Python or the C++ core (`jacomp.Compensator`;
+    default `jacomp.compensator.default_backend`).
 
     After a step that raises (a non-finite input, a joint limit with policy ``"raise"``), the
     command of that sample was not given but the estimator and the laws have taken the sample in:
@@ -119,6 +121,7 @@ class WalkingCompensator:
         inverse: Inverse | None = None,
         swing_outward: float = 0.0,
         stepping: StepAdjustment | None = None,
+        backend: Backend | None = None,
     ) -> None:
         if (
             not robot.floating_base
@@ -169,6 +172,7 @@ class WalkingCompensator:
                     inverse=inverse,
                     support=self._soles[stance],
                     posture_gain=self.gains.posture_gain,
+                    backend=default_backend() if backend is None else backend,
                 )
             )
         self._stance = int(self.plan.support[0])
