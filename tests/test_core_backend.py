@@ -270,3 +270,68 @@ def test_a_compensated_walk_is_the_same_on_both_backends() -> None:
     assert np.abs(python.q_d - q_t).max() > 1e-3  # the walk is compensated: Δq is not zero
     np.testing.assert_allclose(core.q_d, python.q_d, rtol=0, atol=WALK_TOLERANCE)
     np.testing.assert_allclose(core.v_d, python.v_d, rtol=0, atol=WALK_TOLERANCE)
+
+
+def _bad(robot: jc.Robot, name: str, index: int, value: complex) -> dict[str, np.ndarray]:
+    """Valid inputs at rest with ``name`` [index] set to ``value``."""
+    inputs = {
+        "q_t": robot.joints(robot.q0),
+        "v_t": np.zeros(robot.n_joints),
+        "q_a": robot.q0.copy(),
+        "v_a": np.zeros(robot.nv),
+    }
+    array = inputs[name].astype(complex) if isinstance(value, complex) else inputs[name]
+    array[index] = value
+    inputs[name] = array
+    return inputs
+
+
+BAD_INPUTS = {  # robot, (input, index, value) or a callable on the inputs
+    "NaN in q_a": ("scara4", ("q_a", 1, np.nan)),
+    "Inf in v_t": ("scara4", ("v_t", 0, -np.inf)),
+    "complex v_a": ("scara4", ("v_a", 0, 1j)),
+    "q_a beyond the magnitude bound": ("scara4", ("q_a", 2, 2e6)),
+    "v_a beyond it": ("scara4", ("v_a", 0, -1e300)),
+    "q_t beyond a limit and the bound": ("scara4", ("q_t", 0, 1e7)),
+    "q_t beyond a limit": ("scara4", ("q_t", 0, 10.0)),
+    "NaN in the base quaternion": ("biped17", ("q_a", 4, np.nan)),
+    "base position beyond the bound": ("biped17", ("q_a", 0, 1e9)),
+    "zero base quaternion": ("biped17", lambda q: q.__setitem__(slice(3, 7), 0.0)),
+    "unnormalised base quaternion": ("biped17", lambda q: q.__setitem__(slice(3, 7), [0.0, 0.0, 0.0, 2.0])),
+    "a quaternion beyond the tolerance": ("biped17", lambda q: q.__setitem__(6, 1.0 + 2e-3)),
+}
+
+
+@pytest.mark.parametrize("case", BAD_INPUTS)
+def test_both_backends_refuse_the_same_inputs_alike(case: str) -> None:
+    """The issue-9 checks (finite, magnitude, base quaternion, reference limits) on the core path:
+    the same class, the same message, Δq and the captured targets unchanged."""
+    robot_name, change = BAD_INPUTS[case]
+    robot = _robot(robot_name)
+    if callable(change):
+        inputs = _bad(robot, "q_a", 0, robot.q0[0])
+        change(inputs["q_a"])
+    else:
+        inputs = _bad(robot, *change)
+    outcomes = []
+    for backend in ("python", "core"):
+        if robot.floating_base:
+            tasks, _, support = task_sets(robot)["CoM xyz + right sole xyz"]
+        else:
+            tasks, support = [jc.FrameTask(robot, "foot", axes="xy")], None
+        comp = jc.Compensator(robot, tasks, support=support, backend=backend)
+        error_class, message, _ = _failure(comp, **inputs)
+        assert all(task.target is None for task in tasks)  # the failed first step captured nothing
+        outcomes.append((error_class, message))
+    assert outcomes[1] == outcomes[0]
+    assert outcomes[0][0] is not jc.JacompError  # a specific class
+
+
+def test_the_core_bounds_are_the_python_paths() -> None:
+    import jacomp_core
+
+    from jacomp._validation import MAX_MAGNITUDE
+    from jacomp.compensator import QUATERNION_TOLERANCE
+
+    assert jacomp_core.MAX_MAGNITUDE == MAX_MAGNITUDE == 1e6
+    assert jacomp_core.QUATERNION_TOLERANCE == QUATERNION_TOLERANCE == 1e-3

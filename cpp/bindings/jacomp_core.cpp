@@ -60,7 +60,9 @@ NB_MODULE(_core, m)
     .value("SINGULAR_JACOBIAN", Status::SINGULAR_JACOBIAN)
     .value("NON_FINITE_RESULT", Status::NON_FINITE_RESULT)
     .value("JOINT_LIMIT_EXCEEDED", Status::JOINT_LIMIT_EXCEEDED)
-    .value("INVALID_ARGUMENT", Status::INVALID_ARGUMENT);
+    .value("INVALID_ARGUMENT", Status::INVALID_ARGUMENT)
+    .value("INPUT_OUT_OF_RANGE", Status::INPUT_OUT_OF_RANGE)
+    .value("INVALID_QUATERNION", Status::INVALID_QUATERNION);
   nb::enum_<LimitKind>(m, "LimitKind")
     .value("POSITION", LimitKind::POSITION)
     .value("VELOCITY", LimitKind::VELOCITY)
@@ -142,19 +144,25 @@ NB_MODULE(_core, m)
          "form"_a = BoundForm::DERIVED);
 
   // compensator.hpp
+  m.attr("MAX_MAGNITUDE") = MAX_MAGNITUDE;
+  m.attr("QUATERNION_TOLERANCE") = QUATERNION_TOLERANCE;
   nb::class_<Compensator>(m, "Compensator")
     .def("__init__",
          [](Compensator * self, const pinocchio::Model & model, std::vector<std::shared_ptr<Task>> tasks,
             std::vector<std::shared_ptr<Constraint>> constraints, const Inverse & inverse, const JointLimits & limits,
-            std::optional<LyapunovLimiter> limiter, double T, double posture_gain, int support) {
+            std::optional<LyapunovLimiter> limiter, double T, double posture_gain, int support, double max_magnitude,
+            double quaternion_tolerance) {
            CompensatorOptions options;
            options.T = T;
            options.posture_gain = posture_gain;
            options.support = support;
+           options.max_magnitude = max_magnitude;
+           options.quaternion_tolerance = quaternion_tolerance;
            new (self) Compensator(model, std::move(tasks), std::move(constraints), inverse, limits, limiter, options);
          },
          "model"_a, "tasks"_a, "constraints"_a, "inverse"_a, "limits"_a, "limiter"_a.none() = nb::none(),
-         "T"_a = DEFAULT_T, "posture_gain"_a = 0.0, "support"_a = -1, nb::keep_alive<1, 2>())
+         "T"_a = DEFAULT_T, "posture_gain"_a = 0.0, "support"_a = -1, "max_magnitude"_a = MAX_MAGNITUDE,
+         "quaternion_tolerance"_a = QUATERNION_TOLERANCE, nb::keep_alive<1, 2>())
     .def("step", &Compensator::step, "q_t"_a.noconvert(), "v_t"_a.noconvert(), "q_a"_a.noconvert(), "v_a"_a.noconvert())
     .def("check", &Compensator::check, "q_t"_a.noconvert(), "v_t"_a.noconvert(), "q_a"_a.noconvert(), "v_a"_a.noconvert())
     .def("step_into", &step_into, "q_t"_a.noconvert(), "v_t"_a.noconvert(), "q_a"_a.noconvert(), "v_a"_a.noconvert(),

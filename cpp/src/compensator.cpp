@@ -8,6 +8,7 @@
 namespace jacomp
 {
   using internal::all_finite;
+  using internal::all_within;
   using internal::INF;
 
   Compensator::Compensator(
@@ -24,11 +25,17 @@ namespace jacomp
   , limiter_(std::move(limiter))
   , T_(options.T)
   , posture_gain_(options.posture_gain)
+  , max_magnitude_(options.max_magnitude)
+  , quaternion_tolerance_(options.quaternion_tolerance)
   {
     if (!(T_ > 0.0) || !std::isfinite(T_))
       throw std::invalid_argument("T (sample period, s) must be a finite positive number");
     if (!(posture_gain_ >= 0.0) || !std::isfinite(posture_gain_))
       throw std::invalid_argument("posture_gain (1/s) must be a finite number >= 0");
+    if (!(max_magnitude_ > 0.0) || !std::isfinite(max_magnitude_))
+      throw std::invalid_argument("max_magnitude must be a finite positive number");
+    if (!(quaternion_tolerance_ >= 0.0) || !std::isfinite(quaternion_tolerance_))
+      throw std::invalid_argument("quaternion_tolerance must be a finite number >= 0");
     const Eigen::Index n = stack_.joints().n, m = stack_.m();
     if (limits_.size() != n)
       throw std::invalid_argument("joint limits of " + std::to_string(limits_.size()) + " joints, expected " + std::to_string(n));
@@ -55,8 +62,18 @@ namespace jacomp
     failure_ = Failure{};
     if (q_t.size() != n || v_t.size() != n || q_a.size() != model.nq || v_a.size() != model.nv)
       failure_.status = Status::SHAPE_MISMATCH;
-    else if (!all_finite(q_t) || !all_finite(v_t) || !all_finite(q_a) || !all_finite(v_a))
-      failure_.status = Status::NON_FINITE_INPUT;
+    else if (
+      !all_within(q_t, max_magnitude_) || !all_within(v_t, max_magnitude_) || !all_within(q_a, max_magnitude_)
+      || !all_within(v_a, max_magnitude_))
+    {
+      // one bound test for all (it fails on NaN too); then which failure, as the Python path reports it
+      if (!all_finite(q_t) || !all_finite(v_t) || !all_finite(q_a) || !all_finite(v_a))
+        failure_.status = Status::NON_FINITE_INPUT;
+      else if (limits_.check_reference(q_t, failure_) == Status::OK)
+        failure_.status = Status::INPUT_OUT_OF_RANGE;
+    }
+    else if (stack_.joints().floating_base && std::abs(q_a.segment<4>(3).norm() - 1.0) > quaternion_tolerance_)
+      failure_.status = Status::INVALID_QUATERNION; // a zero or unnormalised quaternion: another rotation
     else
       limits_.check_reference(q_t, failure_);
     return failure_.status;

@@ -19,5 +19,14 @@ namespace jacomp
           return false;
       return true;
     }
+
+    /// Every |x_i| <= bound (so finite: NaN fails the comparison).
+    inline bool all_within(const Eigen::Ref<const Eigen::VectorXd> & x, double bound)
+    {
+      for (Eigen::Index i = 0; i < x.size(); ++i)
+        if (!(std::abs(x[i]) <= bound))
+          return false;
+      return true;
+    }
   } // namespace internal
 } // namespace jacomp

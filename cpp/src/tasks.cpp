@@ -35,6 +35,10 @@ namespace jacomp
       return "joint_limit_exceeded";
     case Status::INVALID_ARGUMENT:
       return "invalid_argument";
+    case Status::INPUT_OUT_OF_RANGE:
+      return "input_out_of_range";
+    case Status::INVALID_QUATERNION:
+      return "invalid_quaternion";
     }
     return "unknown";
   }

@@ -241,6 +241,11 @@ TEST_CASE("failed steps change nothing and say why")
   beyond[1] = 4.0; // the limits are +-3.14
   CHECK(comp->step(beyond, zero, q_t, zero) == Status::REFERENCE_BEYOND_LIMIT);
   CHECK(comp->failure().joint == 1 && comp->failure().limit == model.upperPositionLimit[1]);
+  Eigen::VectorXd huge = zero;
+  huge[3] = 2.0 * MAX_MAGNITUDE; // finite, but no robot's velocity
+  CHECK(comp->step(q_t, zero, q_t, huge) == Status::INPUT_OUT_OF_RANGE);
+  beyond[1] = 2.0 * MAX_MAGNITUDE; // beyond a limit and the magnitude: the limit is named, as in Python
+  CHECK(comp->step(beyond, zero, q_t, zero) == Status::REFERENCE_BEYOND_LIMIT);
   CHECK((comp->dq().array() == dq.array()).all());
 
   // the "raise" policy, on the first step: the captured target is released again
@@ -309,3 +314,21 @@ TEST_CASE("the Lyapunov limiter: the derived bound of eq. (14) by hand")
 }
 
 int main() { return jacomp_test::run_all(); }
+
+TEST_CASE("a measured base quaternion must have norm 1")
+{
+  const pinocchio::Model model = jacomp_test::humanoid();
+  auto com = std::make_shared<ComTask>("xy");
+  Compensator comp(model, {com}, {}, SRInverse(), JointLimits(model), std::nullopt,
+                   {DEFAULT_T, 0.0, static_cast<int>(model.getFrameId("lleg_effector_body"))});
+  Eigen::VectorXd q_a = configuration(model, 0.1, 14);
+  const Eigen::VectorXd q_t = q_a.tail(model.nq - 7), v_t = Eigen::VectorXd::Zero(model.nv - 6),
+                        v_a = Eigen::VectorXd::Zero(model.nv);
+  CHECK(comp.step(q_t, v_t, q_a, v_a) == Status::OK);
+  q_a.segment<4>(3) *= 1.0 + 2.0 * QUATERNION_TOLERANCE;
+  CHECK(comp.step(q_t, v_t, q_a, v_a) == Status::INVALID_QUATERNION);
+  q_a.segment<4>(3).setZero();
+  CHECK(comp.step(q_t, v_t, q_a, v_a) == Status::INVALID_QUATERNION);
+  q_a.segment<4>(3) = Eigen::Vector4d(0.0, 0.0, 0.0, 1.0 + 0.5 * QUATERNION_TOLERANCE); // an estimator's rounding
+  CHECK(comp.step(q_t, v_t, q_a, v_a) == Status::OK);
+}

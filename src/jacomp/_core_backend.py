@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, NoReturn
 
 import numpy as np
 
+from ._validation import MAX_MAGNITUDE
 from .damping import ManipulabilityDamping, SelectivelyDampedLS, SigmaMinDamping
 from .errors import InvalidParameter, JacompError, JointLimitExceeded, NonFiniteValue, SingularJacobian
 from .inverses import PseudoInverse, SRInverse
@@ -48,7 +49,7 @@ class CoreBackend:
     """The core's compensator for a `jacomp.Compensator`, and the calls that keep them in step."""
 
     def __init__(self, compensator: Compensator) -> None:
-        from .compensator import Correction  # a cycle: the compensator module imports this one
+        from .compensator import QUATERNION_TOLERANCE, Correction  # a cycle: it imports this module
 
         self._correction = Correction
         core = self._core_module = _load_core()
@@ -76,6 +77,8 @@ class CoreBackend:
             T=compensator.T,
             posture_gain=compensator.posture_gain,
             support=self._support(stack.support),
+            max_magnitude=MAX_MAGNITUDE,
+            quaternion_tolerance=QUATERNION_TOLERANCE,
         )
         self._targets = [
             (task, core_task, [int(r) for r in task.rows if r < 3] if _rotates(task) else None)
@@ -195,10 +198,14 @@ class CoreBackend:
         core, compensator = self._core_module, self._compensator
         if status == core.Status.SHAPE_MISMATCH:
             compensator._raise_shape_mismatch(*self._normalised(inputs))
-        if status in (core.Status.NON_FINITE_INPUT, core.Status.NON_FINITE_RESULT):
+        Status = core.Status
+        checked = (Status.NON_FINITE_INPUT, Status.INPUT_OUT_OF_RANGE, Status.INVALID_QUATERNION)
+        if status in checked or status == core.Status.NON_FINITE_RESULT:
             for buffer, value in zip(compensator._input_buffers, inputs):
                 buffer[...] = value
-            if status == core.Status.NON_FINITE_INPUT:
+            if status == core.Status.INVALID_QUATERNION:
+                compensator._check_quaternion()
+            if status in checked:
                 compensator._raise_out_of_range()  # the Python path's message for its inputs
             compensator._raise_non_finite()
         failure = self.core.failure

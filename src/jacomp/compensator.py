@@ -208,12 +208,7 @@ class Compensator:
         if not _all_bounded(self._inputs):  # one test for all the inputs, in one buffer
             self._raise_out_of_range()
         if self.robot.floating_base:
-            norm = math.sqrt(self._q_a[3:7].dot(self._q_a[3:7]))
-            if abs(norm - 1.0) > QUATERNION_TOLERANCE:
-                raise InvalidParameter(
-                    f"q_a: the base quaternion (qx qy qz qw) = {self._q_a[3:7].tolist()} has norm "
-                    f"{norm:.6g}, not 1 within {QUATERNION_TOLERANCE:g}; Δq unchanged"
-                )
+            self._check_quaternion()
         self.limits.check_reference(self._q_t)
         stack = self.stack
         capturing = not stack.targets_ready
@@ -269,6 +264,16 @@ class Compensator:
             posture[frozen] = 0.0
         solution = self.inverse.solve(jacobian, rhs - jacobian @ posture)
         return solution, solution.v + posture
+
+    def _check_quaternion(self) -> None:
+        """`InvalidParameter` for a measured base quaternion (in the q_a buffer) of norm not 1."""
+        quaternion = self._q_a[3:7]
+        norm = math.sqrt(quaternion.dot(quaternion))
+        if abs(norm - 1.0) > QUATERNION_TOLERANCE:
+            raise InvalidParameter(
+                f"q_a: the base quaternion (qx qy qz qw) = {quaternion.tolist()} has norm "
+                f"{norm:.6g}, not 1 within {QUATERNION_TOLERANCE:g}; Δq unchanged"
+            )
 
     def _raise_shape_mismatch(self, *inputs: NDArray[np.float64]) -> None:
         for name, array, out in zip(_INPUT_NAMES, inputs, self._input_buffers):

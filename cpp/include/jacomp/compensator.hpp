@@ -13,6 +13,10 @@ namespace jacomp
 {
   /// Sample period T of the loop in seconds: the paper's 4 ms (jacomp.DEFAULT_T).
   constexpr double DEFAULT_T = 0.004;
+  /// Largest |value| of an input, rad, m, rad/s, m/s: no robot's state (jacomp._validation.MAX_MAGNITUDE).
+  constexpr double MAX_MAGNITUDE = 1e6;
+  /// How far from 1 the norm of a measured base quaternion may be (jacomp.compensator.QUATERNION_TOLERANCE).
+  constexpr double QUATERNION_TOLERANCE = 1e-3;
 
   /// One sample's command and diagnostics (jacomp.Correction); views valid until the next step.
   struct Correction
@@ -32,6 +36,8 @@ namespace jacomp
     double T = DEFAULT_T;       ///< sample period, s
     double posture_gain = 0.0;  ///< 1/s: pulls Δq to 0 in the null space of the stack
     int support = -1;           ///< support frame of a floating base
+    double max_magnitude = MAX_MAGNITUDE;               ///< larger |input|: INPUT_OUT_OF_RANGE
+    double quaternion_tolerance = QUATERNION_TOLERANCE; ///< | |q_a[3:7]| - 1 | above: INVALID_QUATERNION
   };
 
   /// Jacobi Compensation of a precalculated joint trajectory (jacomp.Compensator).
@@ -57,7 +63,9 @@ namespace jacomp
       const Eigen::Ref<const Eigen::VectorXd> & v_t,
       const Eigen::Ref<const Eigen::VectorXd> & q_a,
       const Eigen::Ref<const Eigen::VectorXd> & v_a);
-    /// Check the inputs as `step` does, without changing anything.
+    /// Check the inputs as `step` does, without changing anything: SHAPE_MISMATCH,
+    /// NON_FINITE_INPUT, REFERENCE_BEYOND_LIMIT, INPUT_OUT_OF_RANGE (in that order of precedence,
+    /// as the Python path reports them), then INVALID_QUATERNION, then REFERENCE_BEYOND_LIMIT.
     Status check(
       const Eigen::Ref<const Eigen::VectorXd> & q_t,
       const Eigen::Ref<const Eigen::VectorXd> & v_t,
@@ -89,7 +97,7 @@ namespace jacomp
     std::unique_ptr<Inverse> inverse_;
     JointLimits limits_;
     std::optional<LyapunovLimiter> limiter_;
-    double T_, posture_gain_;
+    double T_, posture_gain_, max_magnitude_, quaternion_tolerance_;
     Eigen::VectorXd dq_;
     Correction correction_;
     Failure failure_;

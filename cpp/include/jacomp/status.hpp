@@ -14,7 +14,9 @@ namespace jacomp
     SINGULAR_JACOBIAN = 4,      ///< J J^T (+ k I) singular or too badly conditioned (SingularJacobian)
     NON_FINITE_RESULT = 5,      ///< the correction overflowed to NaN or Inf (NonFiniteValue)
     JOINT_LIMIT_EXCEEDED = 6,   ///< a command beyond a limit under the "raise" policy (JointLimitExceeded)
-    INVALID_ARGUMENT = 7        ///< a target or frame the task or stack cannot take (JacompError)
+    INVALID_ARGUMENT = 7,       ///< a target or frame the task or stack cannot take (JacompError)
+    INPUT_OUT_OF_RANGE = 8,     ///< an input entry beyond ±max_magnitude: no robot's state (InvalidParameter)
+    INVALID_QUATERNION = 9      ///< a measured base quaternion whose norm is not 1 (InvalidParameter)
   };
 
   /// Which bound a JOINT_LIMIT_EXCEEDED or REFERENCE_BEYOND_LIMIT broke.

@@ -13,6 +13,8 @@ from pathlib import Path
 import pinocchio
 
 from ._core import (
+    MAX_MAGNITUDE,
+    QUATERNION_TOLERANCE,
     BoundForm,
     Compensator,
     ComTask,
@@ -37,6 +39,8 @@ from ._core import (
 )
 
 __all__ = [
+    "MAX_MAGNITUDE",
+    "QUATERNION_TOLERANCE",
     "BoundForm",
     "ComTask",
     "Compensator",
