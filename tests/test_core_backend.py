@@ -249,18 +249,21 @@ the feedback laws run on what the steps commanded (measured: at most 2.2e-16 on 
 
 
 @pytest.mark.slow
-def test_a_compensated_walk_is_the_same_on_both_backends() -> None:
+@pytest.mark.parametrize("attitude_gain", [0.0, 2.0])
+def test_a_compensated_walk_is_the_same_on_both_backends(attitude_gain: float) -> None:
+    """With the body attitude task too (a rotation-only FrameTask whose target is set each sample)."""
     from jacomp.sim import JointPD
     from jacomp.sim.playback import play
     from jacomp.trajectory.footsteps import GaitParameters
     from jacomp.trajectory.gait import generate_gait
-    from jacomp.walking import WalkingCompensator
+    from jacomp.walking import FeedbackGains, WalkingCompensator
 
     robot = _robot("biped17")
     trajectory = generate_gait(robot, GaitParameters(steps=3, length=0.06)).trajectory
+    gains = FeedbackGains.for_robot(robot, attitude_gain=attitude_gain)
     logs = []
     for backend in ("python", "core"):
-        walker = WalkingCompensator(robot, trajectory, feedback="zmp", backend=backend)
+        walker = WalkingCompensator(robot, trajectory, feedback="zmp", gains=gains, backend=backend)
         assert {c.backend for c in walker._compensators} == {backend}
         result = play(robot, trajectory, JointPD(robot), walker=walker)
         assert not result.fell and result.simulated == pytest.approx(len(trajectory) * trajectory.period)
