@@ -176,6 +176,32 @@ namespace jacomp
     return rcond > 0.0 ? 1.0 / rcond : INF;
   }
 
+  void GramInverse::resize(Eigen::Index m, Eigen::Index n)
+  {
+    gram_.resize(m, n);
+    y_ = Eigen::VectorXd::Zero(m);
+  }
+
+  InverseSolution GramInverse::solve_gram(
+    double k,
+    double limit,
+    const Eigen::Ref<const Eigen::MatrixXd> & J,
+    const Eigen::Ref<const Eigen::VectorXd> & rhs,
+    Eigen::Ref<Eigen::VectorXd> v)
+  {
+    InverseSolution solution;
+    solution.condition = gram_.solve(J, k, rhs, y_);
+    solution.k = k;
+    solution.limit = limit;
+    if (!(solution.condition <= limit) || std::isinf(solution.condition))
+    {
+      solution.status = Status::SINGULAR_JACOBIAN;
+      return solution;
+    }
+    v.noalias() = J.transpose() * y_;
+    return solution;
+  }
+
   PseudoInverse::PseudoInverse(double max_condition)
   : max_condition_(max_condition)
   {
@@ -183,28 +209,12 @@ namespace jacomp
       throw std::invalid_argument("max_condition must be a finite positive number");
   }
 
-  void PseudoInverse::resize(Eigen::Index m, Eigen::Index n)
-  {
-    gram_.resize(m, n);
-    y_ = Eigen::VectorXd::Zero(m);
-  }
-
   InverseSolution PseudoInverse::solve(
     const Eigen::Ref<const Eigen::MatrixXd> & J,
     const Eigen::Ref<const Eigen::VectorXd> & rhs,
     Eigen::Ref<Eigen::VectorXd> v)
   {
-    InverseSolution solution;
-    solution.condition = gram_.solve(J, 0.0, rhs, y_);
-    solution.k = 0.0;
-    solution.limit = max_condition_;
-    if (!(solution.condition <= max_condition_))
-    {
-      solution.status = Status::SINGULAR_JACOBIAN;
-      return solution;
-    }
-    v.noalias() = J.transpose() * y_;
-    return solution;
+    return solve_gram(0.0, max_condition_, J, rhs, v);
   }
 
   std::unique_ptr<Inverse> PseudoInverse::clone() const { return std::make_unique<PseudoInverse>(max_condition_); }
@@ -216,28 +226,13 @@ namespace jacomp
       throw std::invalid_argument("k (SR-inverse weighting) must be a finite number >= 0");
   }
 
-  void SRInverse::resize(Eigen::Index m, Eigen::Index n)
-  {
-    gram_.resize(m, n);
-    y_ = Eigen::VectorXd::Zero(m);
-  }
-
   InverseSolution SRInverse::solve_with(
     double k,
     const Eigen::Ref<const Eigen::MatrixXd> & J,
     const Eigen::Ref<const Eigen::VectorXd> & rhs,
     Eigen::Ref<Eigen::VectorXd> v)
   {
-    InverseSolution solution;
-    solution.condition = gram_.solve(J, k, rhs, y_);
-    solution.k = k;
-    if (std::isinf(solution.condition))
-    {
-      solution.status = Status::SINGULAR_JACOBIAN;
-      return solution;
-    }
-    v.noalias() = J.transpose() * y_;
-    return solution;
+    return solve_gram(k, INF, J, rhs, v); // singular only when G is
   }
 
   InverseSolution SRInverse::solve(
@@ -259,6 +254,28 @@ namespace jacomp
     }
   } // namespace
 
+  void SingularValueDamping::resize(Eigen::Index m, Eigen::Index n)
+  {
+    sr_.resize(m, n);
+    J_ = Eigen::MatrixXd::Zero(m, n);
+    svd_ = Eigen::JacobiSVD<Eigen::MatrixXd>(m, n);
+  }
+
+  const Eigen::VectorXd & SingularValueDamping::singular_values(const Eigen::Ref<const Eigen::MatrixXd> & J)
+  {
+    J_ = J;
+    svd_.compute(J_);
+    return svd_.singularValues();
+  }
+
+  InverseSolution SingularValueDamping::solve(
+    const Eigen::Ref<const Eigen::MatrixXd> & J,
+    const Eigen::Ref<const Eigen::VectorXd> & rhs,
+    Eigen::Ref<Eigen::VectorXd> v)
+  {
+    return sr_.solve_with(damping(J), J, rhs, v);
+  }
+
   ManipulabilityDamping::ManipulabilityDamping(double w0, double k0)
   : w0_(w0)
   , k0_(k0)
@@ -267,30 +284,14 @@ namespace jacomp
     positive(k0, "k0 (largest damping)");
   }
 
-  void ManipulabilityDamping::resize(Eigen::Index m, Eigen::Index n)
-  {
-    sr_.resize(m, n);
-    J_ = Eigen::MatrixXd::Zero(m, n);
-    svd_ = Eigen::JacobiSVD<Eigen::MatrixXd>(m, n);
-  }
-
   double ManipulabilityDamping::damping(const Eigen::Ref<const Eigen::MatrixXd> & J)
   {
-    J_ = J;
-    svd_.compute(J_);
+    const Eigen::VectorXd & sigma = singular_values(J);
     double w = 1.0;
-    for (Eigen::Index i = 0; i < svd_.singularValues().size(); ++i)
-      w *= svd_.singularValues()[i];
+    for (Eigen::Index i = 0; i < sigma.size(); ++i)
+      w *= sigma[i];
     const double ratio = 1.0 - w / w0_;
     return w < w0_ ? k0_ * (ratio * ratio) : 0.0;
-  }
-
-  InverseSolution ManipulabilityDamping::solve(
-    const Eigen::Ref<const Eigen::MatrixXd> & J,
-    const Eigen::Ref<const Eigen::VectorXd> & rhs,
-    Eigen::Ref<Eigen::VectorXd> v)
-  {
-    return sr_.solve_with(damping(J), J, rhs, v);
   }
 
   std::unique_ptr<Inverse> ManipulabilityDamping::clone() const
@@ -306,28 +307,12 @@ namespace jacomp
     positive(k_max, "k_max (largest damping)");
   }
 
-  void SigmaMinDamping::resize(Eigen::Index m, Eigen::Index n)
-  {
-    sr_.resize(m, n);
-    J_ = Eigen::MatrixXd::Zero(m, n);
-    svd_ = Eigen::JacobiSVD<Eigen::MatrixXd>(m, n);
-  }
-
   double SigmaMinDamping::damping(const Eigen::Ref<const Eigen::MatrixXd> & J)
   {
-    J_ = J;
-    svd_.compute(J_);
-    const double sigma_min = svd_.singularValues()[svd_.singularValues().size() - 1];
+    const Eigen::VectorXd & sigma = singular_values(J);
+    const double sigma_min = sigma[sigma.size() - 1];
     const double ratio = sigma_min / epsilon_;
     return sigma_min < epsilon_ ? (1.0 - ratio * ratio) * k_max_ : 0.0;
-  }
-
-  InverseSolution SigmaMinDamping::solve(
-    const Eigen::Ref<const Eigen::MatrixXd> & J,
-    const Eigen::Ref<const Eigen::VectorXd> & rhs,
-    Eigen::Ref<Eigen::VectorXd> v)
-  {
-    return sr_.solve_with(damping(J), J, rhs, v);
   }
 
   std::unique_ptr<Inverse> SigmaMinDamping::clone() const

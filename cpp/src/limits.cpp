@@ -82,8 +82,7 @@ namespace jacomp
   {
     for (Eigen::Index j = 0; j < size(); ++j)
     {
-      const double q_d = q_t[j] + dq[j] + T * v_c[j];
-      blocked[j] = q_d < lower_[j] || q_d > upper_[j] || std::abs(v_t[j] + v_c[j]) > velocity_[j];
+      blocked[j] = beyond_position(j, q_t[j] + dq[j] + T * v_c[j]) || beyond_velocity(j, v_t[j] + v_c[j]);
     }
   }
 
@@ -117,14 +116,14 @@ namespace jacomp
         failure = Failure{};
         failure.status = Status::JOINT_LIMIT_EXCEEDED;
         failure.joint = static_cast<int>(j);
-        if (q_d[j] < lower_[j] || q_d[j] > upper_[j])
+        if (beyond_position(j, q_d[j]))
         {
           failure.kind = LimitKind::POSITION;
           failure.value = q_d[j];
           failure.limit = q_d[j] < lower_[j] ? lower_[j] : upper_[j];
           return failure.status;
         }
-        if (std::abs(v_d[j]) > velocity_[j])
+        if (beyond_velocity(j, v_d[j]))
         {
           failure.kind = LimitKind::VELOCITY;
           failure.value = v_d[j];

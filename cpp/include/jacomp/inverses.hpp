@@ -64,14 +64,34 @@ namespace jacomp
     virtual std::unique_ptr<Inverse> clone() const = 0;
   };
 
+  /// q̇ = J^T (J J^T + k I)^-1 rhs through a `GramSolver`: what the pseudoinverse (k = 0) and
+  /// the SR-inverse share.
+  class GramInverse : public Inverse
+  {
+  public:
+    void resize(Eigen::Index m, Eigen::Index n) override;
+
+  protected:
+    /// SINGULAR_JACOBIAN when G = J J^T + k I is singular or its condition exceeds ``limit``.
+    InverseSolution solve_gram(
+      double k,
+      double limit,
+      const Eigen::Ref<const Eigen::MatrixXd> & J,
+      const Eigen::Ref<const Eigen::VectorXd> & rhs,
+      Eigen::Ref<Eigen::VectorXd> v);
+
+  private:
+    GramSolver gram_;
+    Eigen::VectorXd y_;
+  };
+
   /// J^# = J^T (J J^T)^-1, eq. (2); SINGULAR_JACOBIAN beyond ``max_condition``.
-  class PseudoInverse : public Inverse
+  class PseudoInverse : public GramInverse
   {
   public:
     /// Throws std::invalid_argument unless max_condition > 0.
     explicit PseudoInverse(double max_condition = DEFAULT_MAX_CONDITION);
     double max_condition() const { return max_condition_; }
-    void resize(Eigen::Index m, Eigen::Index n) override;
     InverseSolution solve(
       const Eigen::Ref<const Eigen::MatrixXd> & J,
       const Eigen::Ref<const Eigen::VectorXd> & rhs,
@@ -80,18 +100,15 @@ namespace jacomp
 
   private:
     double max_condition_;
-    GramSolver gram_;
-    Eigen::VectorXd y_;
   };
 
   /// J^* = J^T (J J^T + k I)^-1, eq. (16), k >= 0; SINGULAR_JACOBIAN when J J^T + k I is.
-  class SRInverse : public Inverse
+  class SRInverse : public GramInverse
   {
   public:
     /// Throws std::invalid_argument unless k >= 0 and finite.
     explicit SRInverse(double k = DEFAULT_K);
     double k() const { return k_; }
-    void resize(Eigen::Index m, Eigen::Index n) override;
     InverseSolution solve(
       const Eigen::Ref<const Eigen::MatrixXd> & J,
       const Eigen::Ref<const Eigen::VectorXd> & rhs,
@@ -106,7 +123,5 @@ namespace jacomp
 
   private:
     double k_;
-    GramSolver gram_;
-    Eigen::VectorXd y_;
   };
 } // namespace jacomp

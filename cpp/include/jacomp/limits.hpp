@@ -1,6 +1,8 @@
 // Joint limits in the online path: the command q_d, q̇_d stays within the robot's URDF limits.
 #pragma once
 
+#include <cmath>
+
 #include <pinocchio/multibody.hpp>
 
 #include "jacomp/stack.hpp"
@@ -63,6 +65,10 @@ namespace jacomp
       Failure & failure) const;
 
   private:
+    // a command beyond joint j's bounds (false for NaN, as NumPy's comparisons)
+    bool beyond_position(Eigen::Index j, double q) const { return q < lower_[j] || q > upper_[j]; }
+    bool beyond_velocity(Eigen::Index j, double v) const { return std::abs(v) > velocity_[j]; }
+
     LimitPolicy policy_;
     Eigen::VectorXd lower_, upper_, velocity_;
   };
