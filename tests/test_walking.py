@@ -317,6 +317,8 @@ def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
             str(walk),
             "--compensate",
             "com",
+            "--backend",
+            "python",  # the reference path through the CLI; the other walks run on the default
             "--slope",
             "2",
             "--summary",
