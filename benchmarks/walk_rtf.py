@@ -71,8 +71,8 @@ def main() -> None:
     gait = GaitParameters(steps=args.steps, length=0.1, duration=0.8, double_support=0.2, clearance=0.05)
     trajectory = generate_gait(robot, gait).trajectory
     print(
-        f"Talos, {args.steps} steps, {len(trajectory)} samples of {trajectory.period * 1e3:g} ms "
-        f"({len(trajectory) * trajectory.period:.2f} s), {args.feedback} law; CPU time of this thread, "
+        f"Talos, {args.steps} steps, {len(trajectory)} samples of {trajectory.T * 1e3:g} ms "
+        f"({len(trajectory) * trajectory.T:.2f} s), {args.feedback} law; CPU time of this thread, "
         f"best of {args.repeats}"
     )
     best: dict[str, tuple[Playback, float, float]] = {}

@@ -266,7 +266,7 @@ def test_a_compensated_walk_is_the_same_on_both_backends(attitude_gain: float) -
         walker = WalkingCompensator(robot, trajectory, feedback="zmp", gains=gains, backend=backend)
         assert {c.backend for c in walker._compensators} == {backend}
         result = play(robot, trajectory, JointPD(robot), walker=walker)
-        assert not result.fell and result.simulated == pytest.approx(len(trajectory) * trajectory.period)
+        assert not result.fell and result.simulated == pytest.approx(len(trajectory) * trajectory.T)
         logs.append(result.log)
     python, core = logs
     q_t = trajectory.q[: len(python.t)]

@@ -44,7 +44,7 @@ zero or unnormalised quaternion, which would be a rotation of another size."""
 
 Backend = Literal["python", "core"]
 """Where the step runs: this module (the reference) or the C++ core (``jacomp_core``, docs/core.md)."""
-BACKENDS: tuple[str, ...] = get_args(Backend)
+BACKENDS: tuple[Backend, ...] = get_args(Backend)
 """Every `Backend`."""
 
 
