@@ -69,6 +69,12 @@ if(JACOMP_BUILD_PYTHON)
   target_compile_options(_core PRIVATE -Wno-deprecated-declarations)
   set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/lib;${rpath}")
   install(TARGETS _core LIBRARY DESTINATION jacomp_core)
+  # The module's type stubs, generated from the built module at each build so that they cannot go
+  # stale (imported as `_core` from the build tree: the package is not installed yet). The
+  # patterns give the types of what the bindings return as nb::object; py.typed is in python/.
+  nanobind_add_stub(_core_stub MODULE _core OUTPUT _core.pyi PYTHON_PATH $<TARGET_FILE_DIR:_core>
+    PATTERN_FILE ${CMAKE_CURRENT_SOURCE_DIR}/bindings/jacomp_core.stubgen-patterns DEPENDS _core)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/_core.pyi DESTINATION jacomp_core)
 endif()
 
 if(JACOMP_BUILD_TESTS)

@@ -3,6 +3,11 @@ on every built-in robot and task set, floating base included, and the same error
 
 from __future__ import annotations
 
+import re
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -338,3 +343,22 @@ def test_the_core_bounds_are_the_python_paths() -> None:
 
     assert jacomp_core.MAX_MAGNITUDE == MAX_MAGNITUDE == 1e6
     assert jacomp_core.QUATERNION_TOLERANCE == QUATERNION_TOLERANCE == 1e-3
+
+
+def test_the_installed_core_ships_its_type_stubs(tmp_path: Path) -> None:
+    """The stubs that mypy reads for `jacomp._core_backend`, generated at build time
+    (nanobind_add_stub in cpp/CMakeLists.txt): installed with py.typed, what stubgen makes from
+    the installed module with the source tree's patterns, every name typed (no `object`)."""
+    import jacomp_core
+
+    pytest.importorskip("nanobind", reason="the stub generator comes with nanobind, the core's build")
+    package = Path(jacomp_core.__file__).parent
+    assert (package / "py.typed").is_file()
+    installed = (package / "_core.pyi").read_text()
+    patterns = Path(__file__).parents[1] / "cpp" / "bindings" / "jacomp_core.stubgen-patterns"
+    command = [sys.executable, "-m", "nanobind.stubgen", "-q", "-m", "jacomp_core._core"]
+    subprocess.run([*command, "-p", str(patterns), "-o", str(tmp_path / "_core.pyi")], check=True)
+    assert (tmp_path / "_core.pyi").read_text() == installed, "stale: reinstall the core (pip install ./cpp)"
+    assert re.search(r"\bobject\b", installed) is None
+    for name in set(jacomp_core.__all__) & set(dir(jacomp_core._core)):
+        assert re.search(rf"^(class {name}\b|def {name}\(|{name}: )", installed, re.MULTILINE), name

@@ -11,9 +11,10 @@ construction.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, Literal, NoReturn
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._validation import MAX_MAGNITUDE
 from .damping import ManipulabilityDamping, SelectivelyDampedLS, SigmaMinDamping
@@ -22,27 +23,24 @@ from .inverses import PseudoInverse, SRInverse
 from .limits import JointLimits
 from .tasks import ComTask, FrameTask, Task
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the core is imported when a compensator asks for it: it may be missing
+    import jacomp_core
+
     from .compensator import Compensator, Correction
 
 _AXES = "xyz"
 _INPUT_NAMES = ("q_t", "v_t", "q_a", "v_a")
-_KINDS = ("position", "velocity", "reference position")
+_KINDS: tuple[Literal["position", "velocity", "reference position"], ...] = (
+    "position",
+    "velocity",
+    "reference position",
+)
+"""JointLimitExceeded's kinds, indexed by the core's LimitKind."""
 
-
-def _rotates(task: Task) -> bool:
-    return isinstance(task, FrameTask) and task.has_orientation
-
-
-def _load_core():
-    try:
-        import jacomp_core
-    except ImportError as exc:
-        raise JacompError(
-            f"backend='core' needs the jacomp-core package ({exc}); install it with "
-            "`pip install --no-build-isolation ./cpp` in a jacomp checkout (docs/core.md)"
-        ) from None
-    return jacomp_core
+Inputs = tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike]
+"""q_t, v_t, q_a, v_a as the caller passed them."""
+Arrays = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]
+"""q_t, v_t, q_a, v_a as contiguous float64 vectors, what the core reads."""
 
 
 class CoreBackend:
@@ -52,17 +50,25 @@ class CoreBackend:
         from .compensator import QUATERNION_TOLERANCE, Correction  # a cycle: it imports this module
 
         self._correction = Correction
-        core = self._core_module = _load_core()
+        try:
+            import jacomp_core as core
+        except ImportError as exc:
+            raise JacompError(
+                f"backend='core' needs the jacomp-core package ({exc}); install it with "
+                "`pip install --no-build-isolation ./cpp` in a jacomp checkout (docs/core.md)"
+            ) from None
+        self._core_module = core  # mypy keeps the module's own types on the attribute
+        self._status = core.Status
         self._compensator = compensator
         robot, stack = compensator.robot, compensator.stack
         self._model = core.model_from_pinocchio(robot.model)  # the core keeps a reference to it
         self._tasks = [(task, self._task(task)) for task in stack.tasks]
         self._constraints = [(c, core.Constraint(self._task(c.task))) for c in stack.constraints]
-        limiter = compensator.limiter
+        limiter, core_limiter = compensator.limiter, None
         if limiter is not None:
             n = robot.n_joints
             form = core.BoundForm.DERIVED if limiter.form == "derived" else core.BoundForm.PD
-            limiter = core.LyapunovLimiter(
+            core_limiter = core.LyapunovLimiter(
                 np.broadcast_to(limiter.K_P, n).astype(float),
                 np.broadcast_to(limiter.K_D, n).astype(float),
                 form,
@@ -73,20 +79,28 @@ class CoreBackend:
             [c for _, c in self._constraints],
             self._inverse(compensator.inverse),
             self._limits(compensator.limits),
-            limiter,
+            core_limiter,
             T=compensator.T,
             posture_gain=compensator.posture_gain,
             support=self._support(stack.support),
             max_magnitude=MAX_MAGNITUDE,
             quaternion_tolerance=QUATERNION_TOLERANCE,
         )
-        self._targets = [
-            (task, core_task, [int(r) for r in task.rows if r < 3] if _rotates(task) else None)
-            for task, core_task in self._tasks
-        ]
+        # targets as vectors, and as placements (translation, R_d) for the tasks with rotation rows
+        self._targets: list[tuple[Task, jacomp_core.Task]] = []
+        self._placements: list[tuple[FrameTask, jacomp_core.FrameTask, list[int]]] = []
+        for task, core_task in self._tasks:
+            if (
+                isinstance(task, FrameTask)
+                and task.has_orientation
+                and isinstance(core_task, core.FrameTask)  # always, by _task: for the types
+            ):
+                self._placements.append((task, core_task, [int(r) for r in task.rows if r < 3]))
+            else:
+                self._targets.append((task, core_task))
         self._translation = np.zeros(3)
 
-    def _task(self, task: Task):
+    def _task(self, task: Task) -> jacomp_core.Task:
         rows = [int(r) for r in task.rows]
         if type(task) is ComTask:
             return self._core_module.ComTask("".join(_AXES[r] for r in rows), task.gain_p, task.gain_d)
@@ -100,24 +114,23 @@ class CoreBackend:
             f"backend='core' computes FrameTask and ComTask, not {task!r}; use backend='python'"
         )
 
-    def _inverse(self, inverse: object):
+    def _inverse(self, inverse: object) -> jacomp_core.Inverse:
         core = self._core_module
-        kind = type(inverse)
-        if kind is SRInverse:
+        if type(inverse) is SRInverse:
             return core.SRInverse(inverse.k)
-        if kind is PseudoInverse:
+        if type(inverse) is PseudoInverse:
             return core.PseudoInverse(inverse.max_condition)
-        if kind is ManipulabilityDamping:
+        if type(inverse) is ManipulabilityDamping:
             return core.ManipulabilityDamping(inverse.w0, inverse.k0)
-        if kind is SigmaMinDamping:
+        if type(inverse) is SigmaMinDamping:
             return core.SigmaMinDamping(inverse.epsilon, inverse.k_max)
-        if kind is SelectivelyDampedLS:
+        if type(inverse) is SelectivelyDampedLS:
             return core.SelectivelyDampedLS(inverse.T, inverse.gamma_max)
         raise InvalidParameter(
             f"backend='core' has no equivalent of the inverse {inverse!r}; use backend='python'"
         )
 
-    def _limits(self, limits: JointLimits):
+    def _limits(self, limits: JointLimits) -> jacomp_core.JointLimits:
         if type(limits) is not JointLimits:
             raise InvalidParameter(f"backend='core' takes jacomp.limits.JointLimits, not {limits!r}")
         policy = (
@@ -131,69 +144,71 @@ class CoreBackend:
         return -1 if frame is None else self._compensator.robot.frame_id(frame)
 
     @property
-    def dq(self) -> np.ndarray:
+    def dq(self) -> NDArray[np.float64]:
         return self.core.dq
 
     @property
-    def J(self) -> np.ndarray:
+    def J(self) -> NDArray[np.float64]:
         return self.core.J
 
-    def reset(self, dq: np.ndarray) -> None:
+    def reset(self, dq: NDArray[np.float64]) -> None:
         self.core.reset(dq)
 
     def set_support(self, frame: str) -> None:
         self.core.set_support(self._support(frame))
 
-    def step(self, q_t: object, v_t: object, q_a: object, v_a: object) -> Correction:
+    def step(self, q_t: ArrayLike, v_t: ArrayLike, q_a: ArrayLike, v_a: ArrayLike) -> Correction:
         """One sample on the core; the same result, and the same errors, as the Python path."""
         compensator = self._compensator
         stack = compensator.stack
         capturing = not stack.targets_ready
-        inputs = (q_t, v_t, q_a, v_a)
+        inputs: Inputs = (q_t, v_t, q_a, v_a)
         if capturing:  # the stack's own kinematics capture the targets, as on the Python path
-            inputs = self._normalised(inputs)
-            status = self.core.check(*inputs)
+            arrays = self._normalised(inputs)
+            status = self.core.check(*arrays)
             if status != self._core_module.Status.OK:
-                self._raise(status, inputs)
-            stack.kinematics(inputs[2])
+                self._raise(status, arrays)
+            stack.kinematics(arrays[2])
             stack.capture_targets()
+            inputs = arrays
         self._send()
         try:
-            result = self.core.step_into(*inputs, self._correction)
+            # as given: the core reads float64 vectors without a copy and raises TypeError otherwise
+            result = self.core.step_into(*inputs, self._correction)  # type: ignore[arg-type]
         except TypeError:  # not float64 vectors: convert as the Python path does, then again
-            inputs = self._normalised(inputs)
-            result = self.core.step_into(*inputs, self._correction)
-        if type(result) is self._correction:
-            return result
-        if capturing:  # nothing may stay changed: targets captured by this call are released
-            stack.release_targets()
-        self._raise(result, inputs)
+            inputs = arrays = self._normalised(inputs)
+            result = self.core.step_into(*arrays, self._correction)
+        if isinstance(result, self._status):
+            if capturing:  # nothing may stay changed: targets captured by this call are released
+                stack.release_targets()
+            self._raise(result, inputs)
+        return result
 
     def _send(self) -> None:
         """Targets and constraint velocities to the core. The tasks write them in place (their
         buffers, bound once, are what the Python stack's writers read too), so every sample sends
         them: a few copies, cheaper than comparing."""
-        for task, core_task, linear in self._targets:
-            if linear is None:
-                core_task.set_target(task._x_d_rows, task._xdot_d)
-            else:  # rows with rotation: the target is a placement (translation, R_d)
-                translation = self._translation
-                translation[linear] = task._x_d_rows[: len(linear)]
-                core_task.set_target_placement(task.target_rotation, translation, task._xdot_d)
+        for task, core_task in self._targets:
+            core_task.set_target(task._x_d_rows, task._xdot_d)
+        for frame_task, core_frame_task, linear in self._placements:
+            translation = self._translation
+            translation[linear] = frame_task._x_d_rows[: len(linear)]
+            core_frame_task.set_target_placement(frame_task.target_rotation, translation, frame_task._xdot_d)
         for constraint, core_constraint in self._constraints:
             core_constraint.set_velocity(constraint._c)
 
-    def _normalised(self, inputs: tuple) -> tuple:
+    def _normalised(self, inputs: Inputs) -> Arrays:
         compensator = self._compensator
         for name, value in zip(_INPUT_NAMES, inputs):
             if np.iscomplexobj(value):
                 raise NonFiniteValue(f"{name}: complex values are not configurations or velocities")
-        arrays = tuple(np.asarray(x, dtype=np.float64) for x in inputs)
-        if tuple(a.shape for a in arrays) != compensator._input_shapes:
-            compensator._raise_shape_mismatch(*arrays)
-        return tuple(np.ascontiguousarray(a) for a in arrays)
+        q_t, v_t, q_a, v_a = (np.asarray(x, dtype=np.float64) for x in inputs)
+        if (q_t.shape, v_t.shape, q_a.shape, v_a.shape) != compensator._input_shapes:
+            compensator._raise_shape_mismatch(q_t, v_t, q_a, v_a)
+        contiguous = np.ascontiguousarray  # after the shape test: it makes 0-d arrays 1-d
+        return contiguous(q_t), contiguous(v_t), contiguous(q_a), contiguous(v_a)
 
-    def _raise(self, status: object, inputs: tuple) -> NoReturn:
+    def _raise(self, status: jacomp_core.Status, inputs: Inputs) -> NoReturn:
         """Raise the Python path's error for the core's failed status."""
         core, compensator = self._core_module, self._compensator
         if status == core.Status.SHAPE_MISMATCH:
