@@ -417,3 +417,17 @@ def test_no_step_adjustment_without_a_disturbance(walks):
     assert not result.fell
     offset = np.linalg.norm(result.log.walk.swing_offset, axis=1)
     assert offset.max() < 2e-3  # m: the dead band holds it at (nearly) zero on a nominal walk
+
+
+@pytest.mark.slow
+def test_a_slope_is_not_stepped_on(walks):
+    """A slope's steady DCM offset is the learnt CoM offset's to absorb, not the steps'."""
+    robot, trajectory = walks("talos")
+    plant = MujocoPlant(robot, errors=ModelErrors(slope=Slope(math.radians(3), "up")))
+    offsets = {}
+    for steady_time in (0.0, StepAdjustment().steady_time):
+        walker = WalkingCompensator(robot, trajectory, stepping=StepAdjustment(steady_time=steady_time))
+        result = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker)
+        offsets[steady_time] = np.linalg.norm(result.log.walk.swing_offset, axis=1).max()
+    assert offsets[0.0] > 0.01  # m: stepping on all of it moves the steps
+    assert offsets[StepAdjustment().steady_time] < 0.5 * offsets[0.0]

@@ -190,6 +190,7 @@ class WalkingCompensator:
         )
         self._stepping_target = np.zeros(2)
         self._dcm_error, self._commanded_previous, self._dcm_stance = np.zeros(2), np.zeros(2), -1
+        self._dcm_steady = np.zeros(2)
         self._carry_shift = np.zeros(2)
         self._carry_decay = math.exp(-self.T / CARRY_TIME)
         self._sole_width = robot.sole_size[1] if robot.sole_size is not None else 0.0
@@ -214,6 +215,7 @@ class WalkingCompensator:
         self._landing.reset()
         self._stepping_target = np.zeros(2)
         self._dcm_error, self._commanded_previous, self._dcm_stance = np.zeros(2), np.zeros(2), -1
+        self._dcm_steady = np.zeros(2)
         self._carry_shift = np.zeros(2)
         self.estimator.reset(self._q0, self._stance)
 
@@ -356,7 +358,8 @@ class WalkingCompensator:
         self, stance: int, dcm: NDArray[np.float64], commanded: NDArray[np.float64], state: RobotState
     ) -> NDArray[np.float64]:
         """The measured DCM minus that of the commanded motion (2,), both relative to the stance
-        sole in gravity-aligned world axes, low-passed over `DCM_FILTER_TIME`: what the robot
+        sole in gravity-aligned world axes, less its steady part (`StepAdjustment.steady_time`),
+        low-passed over `DCM_FILTER_TIME`: what the robot
         does beyond its command (a push, tipping on a sole edge). The command's own motion, the
         swing leg's included, is subtracted, so that moving the swing foot does not feed back."""
         if stance != self._dcm_stance:  # a new reference point: restart the command's derivative
@@ -365,6 +368,10 @@ class WalkingCompensator:
         self._commanded_previous = commanded.copy()
         measured = dcm - state.soles[stance].translation[:2]
         raw = measured - (commanded + velocity / self.plan.omega)
+        steady_time = self.stepping.steady_time if self.stepping is not None else 0.0
+        if steady_time > 0.0:  # the steady part (a slope, encoder offsets) is not stepped on
+            self._dcm_steady += (self.T / (steady_time + self.T)) * (raw - self._dcm_steady)
+            raw = raw - self._dcm_steady
         self._dcm_error += (self.T / DCM_FILTER_TIME) * (raw - self._dcm_error)
         return self._dcm_error.copy()
 

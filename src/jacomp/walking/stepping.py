@@ -70,10 +70,15 @@ class StepAdjustment:
     speed: float = 0.5
     """Fastest change of the swing sole's offset, m/s: a landing point that jumps is reached
     along a path, not in one sample (which kicks the robot)."""
+    steady_time: float = 2.0
+    """Time constant, s, of the steady part of the DCM disturbance, which is not stepped on (0:
+    step on all of it): a slope's or an encoder offset's constant DCM offset would shift every
+    step, while the learnt CoM offset of the feedback law is what absorbs it."""
 
     def __post_init__(self) -> None:
         for name in ("dead_band", "forward", "outward", "inward", "gap"):
             non_negative(getattr(self, name), f"step adjustment {name} (m)")
+        non_negative(self.steady_time, "step adjustment steady_time (s)")
         positive(self.speed, "step adjustment speed (m/s)")
         non_negative(self.gain, "step adjustment gain")
         non_negative(self.lateral_gain, "step adjustment lateral_gain")
