@@ -377,3 +377,15 @@ def test_a_campaigns_gains_are_set_over_the_robots(tmp_path):
     assert gains.offset_limit == 0.05  # Talos's [walking], not the class default (0.03)
     with pytest.raises(ConfigError, match="attitude_gain > 0"):
         parse(text.replace("landing_gain = 5.0", "attitude_damping = 0.3"), tmp_path)
+
+
+def test_a_controllers_stepping_is_a_table_a_flag_or_the_robots(tmp_path):
+    campaign = parse(CAMPAIGN, tmp_path)
+    assert campaign.controller("zmp").stepping is None  # absent: the description's
+    off = parse(CAMPAIGN.replace('feedback = "zmp"', 'feedback = "zmp"\nstepping = false', 1), tmp_path)
+    assert off.controller("zmp").stepping is False
+    stepping = 'feedback = "zmp"\nstepping = {gain = 0.5}'
+    table = parse(CAMPAIGN.replace('feedback = "zmp"', stepping, 1), tmp_path)
+    assert table.controller("zmp").stepping.gain == 0.5
+    with pytest.raises(ConfigError, match="expected true, false or a table of StepAdjustment fields"):
+        parse(CAMPAIGN.replace('feedback = "zmp"', 'feedback = "zmp"\nstepping = 1', 1), tmp_path)

@@ -431,3 +431,23 @@ def test_a_slope_is_not_stepped_on(walks):
         offsets[steady_time] = np.linalg.norm(result.log.walk.swing_offset, axis=1).max()
     assert offsets[0.0] > 0.01  # m: stepping on all of it moves the steps
     assert offsets[StepAdjustment().steady_time] < 0.5 * offsets[0.0]
+
+
+def test_stepping_from_the_description_and_its_overrides(walks, tmp_path):
+    robot, trajectory = walks("biped17")
+    assert WalkingCompensator(robot, trajectory).stepping is None  # biped17 does not step
+    source = jc.models.description._data_dir() / "biped17.toml"
+    text = source.read_text().replace('urdf = "biped17.urdf"', f'urdf = "{source.parent / "biped17.urdf"}"')
+    path = tmp_path / "biped.toml"
+    path.write_text(text.replace("[walking]", "[walking]\nstepping = true"))
+    stepper = jc.load_robot(path)
+    assert WalkingCompensator(stepper, trajectory).stepping == StepAdjustment()
+    assert WalkingCompensator(stepper, trajectory, stepping=False).stepping is None
+    custom = StepAdjustment(gain=0.5)
+    assert WalkingCompensator(robot, trajectory, stepping=custom).stepping is custom
+    assert WalkingCompensator(robot, trajectory, stepping=True).stepping == StepAdjustment()
+    with pytest.raises(jc.InvalidParameter, match="StepAdjustment, True, False or None"):
+        WalkingCompensator(robot, trajectory, stepping="yes")
+    path.write_text(text.replace("[walking]", "[walking]\nstepping = 1"))
+    with pytest.raises(jc.RobotModelError, match=r"\[walking\] stepping must be true or false"):
+        jc.load_robot(path)

@@ -150,6 +150,7 @@ def _walker(
             gains=gains,
             estimator=estimator,
             backend=args.backend,
+            stepping=args.stepping,
         )
     except TrajectoryFormatError as exc:  # the plan of a trajectory in memory: name its file
         if exc.path != str(args.trajectory):
@@ -265,6 +266,11 @@ def _parser_play(sub: _Commands) -> None:
     )
     play.add_argument(
         "--attitude-damping", type=_number(0.0, 1e3), help="body attitude damping D_A on the gyroscope"
+    )
+    play.add_argument(
+        "--stepping",
+        action=argparse.BooleanOptionalAction,
+        help="step adjustment from the DCM on or off (default: the robot description's [walking] stepping)",
     )
     play.add_argument(
         "--ground-truth",

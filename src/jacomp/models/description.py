@@ -31,6 +31,7 @@ A description is a small TOML file::
 
     [walking]                 # optional: walking-compensation defaults (jacomp.walking)
     feedback = "com"          # the feedback law
+    stepping = false          # step adjustment from the DCM (jacomp.walking.stepping)
     learning_rate = 0.3       # any field of jacomp.walking.FeedbackGains
     safe_learning_rate = 1.0  # a measured safe limit, safe_<gain> (jacomp.walking.safety)
 
@@ -257,13 +258,19 @@ def _control(control: dict | None, path: Path) -> ControlDefaults | None:
     return values
 
 
-def _walking(walking: dict, path: Path) -> dict[str, float | str]:
-    """``[walking]``: ``feedback`` (a name) and numbers; `jacomp.walking` checks the names."""
-    values: dict[str, float | str] = {}
+def _walking(walking: dict, path: Path) -> dict[str, float | str | bool]:
+    """``[walking]``: ``feedback`` (a name), ``stepping`` (true or false) and numbers;
+    `jacomp.walking` checks the names."""
+    values: dict[str, float | str | bool] = {}
     for key, value in walking.items():
         if key == "feedback":
             if not isinstance(value, str):
                 raise RobotModelError(f"{path}: [walking] feedback must be a law's name, got {value!r}")
+            values[key] = value
+            continue
+        if key == "stepping":
+            if not isinstance(value, bool):
+                raise RobotModelError(f"{path}: [walking] stepping must be true or false, got {value!r}")
             values[key] = value
             continue
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):

@@ -61,8 +61,9 @@ class Controller:
     gains: tuple[tuple[str, float], ...] = ()
     """`FeedbackGains` fields set by the campaign, over the robot description's gains
     (`FeedbackGains.for_robot`); empty: the compensator's default gains."""
-    stepping: StepAdjustment | None = None
-    """Step adjustment of the compensator (`jacomp.walking.StepAdjustment`), None: none."""
+    stepping: StepAdjustment | bool | None = None
+    """Step adjustment of the compensator (`jacomp.walking.StepAdjustment`; False: none; None:
+    the robot description's ``[walking] stepping``)."""
     backend: Backend | None = None
     """Where the compensator's step runs (`jacomp.Compensator`); None for open loop."""
 
@@ -207,11 +208,12 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
         name = table.text("name")
         if any(c.name == name for c in controllers):
             raise table.error("name", f"controller {name!r} is named twice")
-        feedback, stepping = None, None
+        feedback = None
+        stepping: StepAdjustment | bool | None = None
         gains: tuple[tuple[str, float], ...] = ()
         backend: Backend | None = None
         if kind == "compensated":
-            stepping = _dataclass_table(table.table("stepping"), StepAdjustment)
+            stepping = _stepping(table)
             feedback = table.text("feedback", default=None, choices=FEEDBACKS)
             gains_table = table.table("gains")
             chosen = _dataclass_table(gains_table, FeedbackGains)
@@ -220,6 +222,19 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
             backend = _backend(table)
         controllers.append(Controller(name, kind, feedback, gains, stepping, backend))
     return tuple(controllers)
+
+
+def _stepping(table: Table) -> StepAdjustment | bool | None:
+    """The ``stepping`` key of a compensated controller: a table of `StepAdjustment` fields,
+    ``false`` for none, ``true`` for the default one, absent for the robot description's."""
+    value = table.value("stepping", None)
+    if value is None or isinstance(value, bool):
+        return value
+    if not isinstance(value, dict):
+        raise table.error(
+            "stepping", f"expected true, false or a table of StepAdjustment fields, got {value!r}"
+        )
+    return _dataclass_table(table.table("stepping"), StepAdjustment)
 
 
 def _backend(table: Table) -> Backend:

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from .._validation import non_negative
 from ..compensator import Backend, Compensator, Correction, default_backend
-from ..errors import InvalidParameter, RobotModelError
+from ..errors import RobotModelError
 from ..inverses import Inverse, SRInverse
 from ..models.robot import Robot
 from ..sim.sensors import Measurement
@@ -45,7 +45,7 @@ from .feedback import (
 )
 from .landing import LOADED_RATIO, LandingAttitude
 from .plan import WalkPlan
-from .stepping import StepAdjustment, SwingOffset, capture_adjustment
+from .stepping import StepAdjustment, SwingOffset, capture_adjustment, resolve_stepping
 
 __all__ = ["CONSTRAINT_GAIN", "WalkCorrection", "WalkingCompensator"]
 
@@ -100,8 +100,9 @@ class WalkingCompensator:
     ``swing_outward`` (m) moves the swing leg outward (Sec. III): over the first step the other
     sole's target relative to the stance sole moves that far outward, and every later step lands
     that much wider than planned, so that a swing foot clears a stance foot it would strike.
-    ``stepping`` (a `StepAdjustment`) moves the landing point of each swing toward where the
-    measured DCM says the robot must land (`jacomp.walking.stepping`), for pushes.
+    ``stepping`` (a `StepAdjustment`, True for the default one, False for none, None for the
+    description's ``[walking] stepping``) moves the landing point of each swing toward where the
+    measured DCM says the robot must land (`jacomp.walking.stepping`).
     ``backend`` runs the two compensators' step in Python or the C++ core (`jacomp.Compensator`;
     default `jacomp.compensator.default_backend`).
 
@@ -120,7 +121,7 @@ class WalkingCompensator:
         estimator: StateEstimator | None = None,
         inverse: Inverse | None = None,
         swing_outward: float = 0.0,
-        stepping: StepAdjustment | None = None,
+        stepping: StepAdjustment | bool | None = None,
         backend: Backend | None = None,
     ) -> None:
         if (
@@ -134,9 +135,7 @@ class WalkingCompensator:
             )
         self.robot = robot
         self.swing_outward = non_negative(swing_outward, "swing_outward (m)")
-        if stepping is not None and not isinstance(stepping, StepAdjustment):
-            raise InvalidParameter(f"stepping must be a jacomp.walking.StepAdjustment, got {stepping!r}")
-        self.stepping = stepping
+        self.stepping = resolve_stepping(robot, stepping)
         self.plan = WalkPlan.of(trajectory)
         self.T = self.plan.T
         if gains is None:

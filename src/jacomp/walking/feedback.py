@@ -130,7 +130,7 @@ class FeedbackGains:
         values: dict[str, float] = {}
         limits: dict[str, float] = {}
         for key, value in robot.walking.items():
-            if key == "feedback":
+            if key in ("feedback", "stepping"):
                 continue
             if key.startswith(SAFE_PREFIX) and key[len(SAFE_PREFIX) :] in names:
                 limits[key[len(SAFE_PREFIX) :]] = float(value)
@@ -138,8 +138,8 @@ class FeedbackGains:
                 values[key] = float(value)
             else:
                 raise RobotModelError(
-                    f"{robot.name}: unknown [walking] key {key!r}; valid: feedback, {', '.join(names)}, "
-                    f"and {SAFE_PREFIX}<gain> for a measured limit"
+                    f"{robot.name}: unknown [walking] key {key!r}; valid: feedback, stepping, "
+                    f"{', '.join(names)}, and {SAFE_PREFIX}<gain> for a measured limit"
                 )
         unknown = sorted(set(overrides) - set(names))
         if unknown:

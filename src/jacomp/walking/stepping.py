@@ -29,9 +29,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import non_negative, positive
-from ..errors import InvalidParameter
+from ..errors import InvalidParameter, RobotModelError
+from ..models.robot import Robot
 
-__all__ = ["StepAdjustment", "SwingOffset", "capture_adjustment"]
+__all__ = ["StepAdjustment", "SwingOffset", "capture_adjustment", "default_stepping", "resolve_stepping"]
 
 
 def capture_adjustment(
@@ -155,3 +156,25 @@ class SwingOffset:
                 step *= speed * T / norm
             self.value = self.value + step
         return self.value.copy(), (self.value - self._previous) / T
+
+
+def default_stepping(robot: Robot) -> StepAdjustment | None:
+    """`StepAdjustment()` when the robot description's ``[walking] stepping`` is true, else None."""
+    value = robot.walking.get("stepping", False)
+    if not isinstance(value, bool):
+        raise RobotModelError(f"{robot.name}: [walking] stepping must be true or false, got {value!r}")
+    return StepAdjustment() if value else None
+
+
+def resolve_stepping(robot: Robot, stepping: StepAdjustment | bool | None) -> StepAdjustment | None:
+    """The step adjustment to use: None the description's (`default_stepping`), False none,
+    True the default `StepAdjustment`, or the one given."""
+    if stepping is None:
+        return default_stepping(robot)
+    if isinstance(stepping, bool):
+        return StepAdjustment() if stepping else None
+    if not isinstance(stepping, StepAdjustment):
+        raise InvalidParameter(
+            f"stepping must be a jacomp.walking.StepAdjustment, True, False or None, got {stepping!r}"
+        )
+    return stepping
