@@ -96,7 +96,9 @@ class WalkingCompensator:
     ``feedback`` names the CoM law (`jacomp.walking.feedback`) and ``gains`` its gains, both
     by default from the robot description's ``[walking]`` (`FeedbackGains.for_robot`); a gain
     above the description's measured safe limit warns (`GainWarning`). ``estimator`` turns
-    measurements into states (`StateEstimator`, or `GroundTruth` for diagnosis).
+    measurements into states (`StateEstimator`, or `GroundTruth` for diagnosis). With
+    ``gains.attitude_gain`` > 0 each stack also holds the base's roll and pitch to the plan's as
+    the IMU measures them (`jacomp.walking.attitude`).
     ``swing_outward`` (m) moves the swing leg outward (Sec. III): over the first step the other
     sole's target relative to the stance sole moves that far outward, and every later step lands
     that much wider than planned, so that a swing foot clears a stance foot it would strike.
