@@ -9,7 +9,7 @@ from jacomp.sim.sensors import Measurement
 from jacomp.trajectory.footsteps import GaitParameters
 from jacomp.trajectory.gait import generate_gait
 from jacomp.walking import FeedbackGains, WalkingCompensator
-from jacomp.walking.attitude import BodyAttitude
+from jacomp.walking.attitude import BodyAttitude, planned_tilts
 from jacomp.walking.landing import tilt
 
 
@@ -32,7 +32,7 @@ def test_the_task_error_is_the_planned_minus_the_measured_tilt(biped):
     heading = pin.exp3(np.array([0.0, 0.0, 0.6]))
     planned = _with_base_rotation(robot.q0, pin.exp3(np.r_[plan_tilt, 0.0]) @ heading)
     measured = _with_base_rotation(robot.q0, pin.exp3(np.r_[imu_tilt, 0.0]) @ heading.T)
-    attitude = BodyAttitude(robot, planned[None, :], FeedbackGains(attitude_gain=2.0))
+    attitude = BodyAttitude(robot, planned_tilts(planned[None, :]), FeedbackGains(attitude_gain=2.0))
     attitude.set_target(0, measured)
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, measured)

@@ -30,14 +30,19 @@ from ..tasks import FrameTask
 from .feedback import FeedbackGains
 from .landing import tilt
 
-__all__ = ["BodyAttitude"]
+__all__ = ["BodyAttitude", "planned_tilts"]
+
+
+def planned_tilts(configurations: NDArray[np.float64]) -> NDArray[np.float64]:
+    """θ_plan (N, 2), rad: the base's roll and pitch in each planned configuration (N, nq)."""
+    return np.array([tilt(_rotation(q)) for q in configurations])
 
 
 class BodyAttitude:
     """The base's tilt task of one stack and its target from the plan and the IMU."""
 
-    def __init__(self, robot: Robot, configurations: NDArray[np.float64], gains: FeedbackGains) -> None:
-        """``configurations`` (N, nq): the walk's planned configurations, base included."""
+    def __init__(self, robot: Robot, plan: NDArray[np.float64], gains: FeedbackGains) -> None:
+        """``plan`` (N, 2): θ_plan of each sample of the walk (`planned_tilts`), rad."""
         self.task = FrameTask(
             robot,
             robot.frame("base"),
@@ -46,7 +51,7 @@ class BodyAttitude:
             gain_p=gains.attitude_gain,
             gain_d=gains.attitude_damping,
         )
-        self._plan = np.array([tilt(_rotation(q)) for q in configurations])
+        self._plan = plan
         self._zero = np.zeros(2)
 
     def set_target(self, k: int, q_a: NDArray[np.float64]) -> None:

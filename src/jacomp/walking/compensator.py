@@ -32,7 +32,7 @@ from ..support import sole_corners
 from ..tasks import ComTask, Constraint, FrameTask, Task
 from ..trajectory.files import Trajectory
 from ..trajectory.footsteps import SIDES
-from .attitude import BodyAttitude
+from .attitude import BodyAttitude, planned_tilts
 from .estimator import RobotState, StateEstimator
 from .feedback import (
     Feedback,
@@ -151,6 +151,7 @@ class WalkingCompensator:
         self._soles = tuple(robot.frame(f"{side}_sole") for side in SIDES)
         inverse = SRInverse() if inverse is None else inverse
         configurations = trajectory.configurations(robot)
+        tilts = planned_tilts(configurations) if self.gains.attitude_gain > 0.0 else None
         self._com_tasks = []
         self._attitudes: list[BodyAttitude] = []
         self._compensators = []
@@ -161,8 +162,8 @@ class WalkingCompensator:
             self._com_tasks.append(com)
             self._constraints.append(other)
             tasks: list[Task] = [com]
-            if self.gains.attitude_gain > 0.0:
-                self._attitudes.append(BodyAttitude(robot, configurations, self.gains))
+            if tilts is not None:
+                self._attitudes.append(BodyAttitude(robot, tilts, self.gains))
                 tasks.append(self._attitudes[-1].task)
             self._compensators.append(
                 Compensator(
