@@ -371,8 +371,28 @@ def test_swing_leg_outward_clears_the_stance_foot(tmp_path):
         "swing-out.json",
         "swing-out.png",
     }
-    with pytest.raises(jc.InvalidParameter, match="payload, slope, swing-out"):
+    with pytest.raises(jc.InvalidParameter, match="payload, slope, swing-out, push"):
         run_application("stairs", tmp_path)
+
+
+@pytest.mark.slow
+def test_a_pushed_talos_steps_out_where_open_loop_falls(tmp_path):
+    """Issue 12's demo: the same sideways push in mid single support; open loop falls, the
+    default compensation moves the swing foot toward the push and walks on."""
+    result = run_application("push", tmp_path)
+    assert result.open_loop.fell and not result.compensated.fell
+    walk, t = result.compensated.log.walk, result.compensated.log.t
+    (push,) = result.errors.pushes
+    before = walk.swing_offset[t < push.time]
+    after = walk.swing_offset[(t > push.time) & (t < push.time + 0.8)]
+    assert np.abs(before[:, 1]).max() < 0.02  # the unpushed steps stay within 2 cm of the plan sideways
+    assert after[:, 1].min() < -0.04  # pushed to the right, the swing foot lands 4 cm or more further right
+    names = {p.name for p in result.files}
+    assert {"push-open-loop.csv", "push-compensated.csv", "push.json", "push.png"} <= names
+    assert names - {"push-open-loop.csv", "push-compensated.csv", "push.json", "push.png"} in (
+        set(),  # no offscreen rendering here
+        {"push-open-loop.gif", "push-compensated.gif"},
+    )
 
 
 def test_capture_adjustment_is_the_linear_inverted_pendulum_at_touchdown():

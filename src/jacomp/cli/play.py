@@ -296,7 +296,8 @@ def _parser_application(sub: _Commands) -> None:
     from ..walking.applications import APPLICATIONS
 
     application = sub.add_parser(
-        "application", help="Sec. II on a walking robot: payload, slope, swing leg outward (figures)"
+        "application",
+        help="Sec. II on a walking robot: payload, slope, swing leg outward; a push stepped out (figures)",
     )
     application.add_argument("name", choices=APPLICATIONS)
     application.add_argument(

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
@@ -16,11 +18,11 @@ from .files import Trajectory
 from .footsteps import SIDES
 from .gait import plan_of
 
-__all__ = ["plot_footprints", "plot_joints"]
+__all__ = ["draw_footprint", "planned_footprints", "plot_footprints", "plot_joints"]
 
 
-def _footprints(trajectory: Trajectory, side: str) -> list[tuple[float, float, float]]:
-    """Sole poses (x, y, yaw) at each touchdown, from the plan columns."""
+def planned_footprints(trajectory: Trajectory, side: str) -> list[tuple[float, float, float]]:
+    """Sole poses (x, y, yaw) of ``side`` at each touchdown, from the plan columns."""
     plan = trajectory.plan
     contact = plan[f"plan_{side}_contact"] > 0.5
     starts = np.flatnonzero(contact & ~np.r_[False, contact[:-1]])
@@ -28,6 +30,12 @@ def _footprints(trajectory: Trajectory, side: str) -> list[tuple[float, float, f
         (plan[f"plan_{side}_sole_x"][k], plan[f"plan_{side}_sole_y"][k], plan[f"plan_{side}_sole_yaw"][k])
         for k in starts
     ]
+
+
+def draw_footprint(ax: Axes, robot: Robot, x: float, y: float, yaw: float, **style: Any) -> None:
+    """The sole rectangle of ``robot`` at (x, y, yaw) on the floor, seen from above."""
+    corners = sole_corners(robot, pin.SE3(pin.rpy.rpyToMatrix(0, 0, yaw), np.array([x, y, 0.0])))
+    ax.add_patch(Polygon(corners[[0, 1, 3, 2], :2], closed=True, **style))
 
 
 def plot_footprints(
@@ -39,19 +47,10 @@ def plot_footprints(
     ax = fig.add_subplot()
     colors = {"left": "tab:blue", "right": "tab:red"}
     for side in SIDES:
-        for i, (x, y, yaw) in enumerate(_footprints(trajectory, side)):
-            corners = sole_corners(robot, pin.SE3(pin.rpy.rpyToMatrix(0, 0, yaw), np.array([x, y, 0.0])))
-            corners = corners[[0, 1, 3, 2], :2]
-            ax.add_patch(
-                Polygon(
-                    corners,
-                    closed=True,
-                    fc=colors[side],
-                    alpha=0.25,
-                    ec=colors[side],
-                    lw=1.0,
-                    label=f"{side} sole" if i == 0 else None,
-                )
+        for i, pose in enumerate(planned_footprints(trajectory, side)):
+            label = f"{side} sole" if i == 0 else None
+            draw_footprint(
+                ax, robot, *pose, fc=colors[side], alpha=0.25, ec=colors[side], lw=1.0, label=label
             )
     ax.plot(plan["plan_zmp_x"], plan["plan_zmp_y"], color="k", lw=1.2, label="planned ZMP")
     ax.plot(plan["plan_com_x"], plan["plan_com_y"], color="tab:green", lw=1.5, label="planned CoM")
