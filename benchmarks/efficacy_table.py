@@ -5,6 +5,9 @@
 Every level is printed, including those where the compensator does worse: the bar of issue 7
 is "wherever open loop falls in >= 20 % of the trials, the compensated walk falls in at most a
 tenth as many" and "no level significantly worse (paired exact McNemar test, p < 0.05)".
+A campaign with [margins] also gets their table: per controller the median margin over the
+seeds and the median ratio to open loop; for pushes, against issue 12's bar (the median largest
+push survived at least twice open loop's and at least 0.23 m/s).
 """
 
 from __future__ import annotations
@@ -57,10 +60,46 @@ def _row(level: str, arm: str, open_loop: dict, compensated: dict) -> str:
     )
 
 
+PUSH_BAR = 0.23
+"""Issue 12: the median largest push survived, Δv in m/s, at least this (and 2x open loop's)."""
+
+
+def margins_table(summary: dict) -> str:
+    """One row per controller: its margins over the seeds, against the reference's."""
+    margins = summary["margins"]
+    controllers = margins["controllers"]
+    campaign = summary["campaign"]
+    reference = campaign.get("reference", "open-loop") if isinstance(campaign, dict) else "open-loop"
+    base = controllers.get(reference, {}).get("median")
+    low, high = margins["range"]
+    rows = [
+        f"margins: {margins['disturbance']} ({margins['unit']}) by bisection on [{low:g}, {high:g}], "
+        f"{margins['iterations']} halvings",
+        "",
+        "| controller | seeds | median margin | median ratio to open loop | verdict |",
+        "|---|---|---|---|---|",
+    ]
+    for name, arm in controllers.items():
+        median, ratio = arm["median"], arm["ratio_median"]
+        verdict = ""
+        if margins["disturbance"] == "push" and name != reference and median is not None:
+            met = median >= PUSH_BAR and base is not None and median >= 2 * base
+            verdict = "met" if met else f"**missed** (needs ≥ {max(PUSH_BAR, 2 * (base or 0)):.2f})"
+        shown = "—" if median is None else f"{median:.3g}"
+        ratio_shown = "—" if ratio is None else f"{ratio:.2f} ({arm['ratio_seeds']} seeds)"
+        rows.append(f"| {name} | {len(arm['margins'])} | {shown} | {ratio_shown} | {verdict} |")
+    return "\n".join(rows)
+
+
 def main(paths: list[str]) -> None:
     for path in paths:
-        print(table(json.loads(Path(path).read_text())))
-        print()
+        summary = json.loads(Path(path).read_text())
+        if summary["levels"]:
+            print(table(summary))
+            print()
+        if summary.get("margins"):
+            print(margins_table(summary))
+            print()
 
 
 if __name__ == "__main__":
