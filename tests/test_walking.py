@@ -387,6 +387,21 @@ def test_a_pushed_talos_steps_out_where_open_loop_falls(tmp_path):
     after = walk.swing_offset[(t > push.time) & (t < push.time + 0.8)]
     assert np.abs(before[:, 1]).max() < 0.02  # the unpushed steps stay within 2 cm of the plan sideways
     assert after[:, 1].min() < -0.04  # pushed to the right, the swing foot lands 4 cm or more further right
+    # the soles on the ground: flat within 4° from 40 ms after each planned touchdown (the first
+    # landing after the push measured 3.5°, the others at most 1.6°), and no sliding (< 1 cm)
+    # but in the stance that takes the push itself (42 mm, and a roll of 8° onto its edge)
+    robot, log = jc.load_robot("talos"), result.compensated.log
+    plan = WalkPlan.of(result.trajectory)
+    for side, contact in zip(("left", "right"), plan.contact):
+        placements = [robot.frame_placement(q, robot.frame(f"{side}_sole")) for q in log.configurations]
+        edges = np.flatnonzero(np.diff(np.r_[0, contact[: len(log)].astype(int), 0]))
+        for start, end in zip(edges[::2], edges[1::2]):
+            landed = min(start + 10, end - 1)
+            tilt = math.degrees(math.acos(min(1.0, placements[landed].rotation[2, 2])))
+            assert tilt < 4.0, (side, start * plan.T, tilt)
+            if not start * plan.T <= push.time < end * plan.T:
+                xy = np.array([p.translation[:2] for p in placements[landed:end]])
+                assert np.linalg.norm(xy - xy[0], axis=1).max() < 0.01, (side, start * plan.T)
     names = {p.name for p in result.files}
     assert {"push-open-loop.csv", "push-compensated.csv", "push.json", "push.png"} <= names
     assert names - {"push-open-loop.csv", "push-compensated.csv", "push.json", "push.png"} in (

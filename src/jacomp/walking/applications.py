@@ -65,6 +65,8 @@ class _Setting(NamedTuple):
     robot: str = "biped17"
 
 
+PUSH_GAIT = GaitParameters(steps=10, length=0.1, duration=0.8, double_support=0.2, clearance=0.05)
+"""The push application's walk: Talos's of the walking bar (examples/trials/walking-bar-talos.toml)."""
 PUSH_STEP = 5
 """The push application pushes Talos in the middle of this single support (1 = the first)."""
 PUSH_DELTA_V = (0.0, -0.45, 0.0)
@@ -93,12 +95,7 @@ _SETTINGS = {
         feedback="com",
         swing_outward=0.01,
     ),
-    "push": _Setting(  # the Talos walk of the walking bar (examples/trials/walking-bar-talos.toml)
-        GaitParameters(steps=10, length=0.1, duration=0.8, double_support=0.2, clearance=0.05),
-        _push,
-        feedback=None,
-        robot="talos",
-    ),
+    "push": _Setting(PUSH_GAIT, _push, feedback=None, robot="talos"),
 }
 
 
@@ -106,6 +103,8 @@ class ApplicationResult(NamedTuple):
     """An application's two runs, open loop and compensated, and the files written."""
 
     name: str
+    trajectory: Trajectory
+    """The walk replayed, with its plan columns."""
     errors: ModelErrors
     """The plant's errors, the same in both runs."""
     open_loop: Playback
@@ -146,7 +145,7 @@ def run_application(
         else:
             written.append(_figure(name, runs, trajectory.plan, stage / f"{name}.png"))
     files = tuple(out / path.name for path in written)
-    return ApplicationResult(name, errors, runs["open-loop"], runs["compensated"], files)
+    return ApplicationResult(name, trajectory, errors, runs["open-loop"], runs["compensated"], files)
 
 
 def _contact(run: Playback) -> ContactLog:
