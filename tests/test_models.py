@@ -1,6 +1,7 @@
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import jacomp as jc
@@ -234,3 +235,16 @@ def test_a_malformed_srdf_and_a_binary_description_name_their_file(tmp_path):
     binary.write_bytes(b"\x80\x81\x82")
     with pytest.raises(jc.RobotModelError, match=r"binary\.toml"):
         jc.load_robot(binary)
+
+
+def test_rotation_xyzw_is_pinocchios_base_rotation_normalised():
+    """Pinocchio's (x, y, z, w) order, as in q[3:7]; a quaternion off unit norm is normalised."""
+    from jacomp.models.robot import rotation_xyzw
+
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        quaternion = rng.normal(size=4)
+        quaternion /= np.linalg.norm(quaternion)
+        expected = pin.XYZQUATToSE3(np.r_[0.0, 0.0, 0.0, quaternion]).rotation
+        assert np.allclose(rotation_xyzw(quaternion), expected, atol=1e-14)
+        assert np.allclose(rotation_xyzw(1.5 * quaternion), expected, atol=1e-14)

@@ -22,9 +22,24 @@ from .._validation import as_vector
 from ..errors import FrameNotFound, RobotModelError
 from .packages import resolve_package_uris
 
-__all__ = ["ControlDefaults", "ModelWarning", "Robot", "check_physics", "load_urdf", "load_urdf_string"]
+__all__ = [
+    "ControlDefaults",
+    "ModelWarning",
+    "Robot",
+    "check_physics",
+    "load_urdf",
+    "load_urdf_string",
+    "rotation_xyzw",
+]
 
 FLOATING_BASE_NQ, FLOATING_BASE_NV = 7, 6
+
+
+def rotation_xyzw(quaternion: ArrayLike) -> NDArray[np.float64]:
+    """The rotation (3, 3) of a quaternion in Pinocchio's order (x, y, z, w), normalised: a
+    floating base's is ``q[3:7]``."""
+    x, y, z, w = np.asarray(quaternion, dtype=float)
+    return pin.Quaternion(w, x, y, z).normalized().matrix()
 
 
 class ControlDefaults(NamedTuple):

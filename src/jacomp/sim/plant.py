@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import as_gain, as_vector, positive
 from ..errors import FrameNotFound, InvalidParameter, RobotModelError
-from ..models.robot import FLOATING_BASE_NQ, Robot
+from ..models.robot import FLOATING_BASE_NQ, Robot, rotation_xyzw
 from .disturbances import ModelErrors, Push
 
 __all__ = ["Actuation", "GroundContact", "MujocoPlant"]
@@ -340,8 +340,8 @@ class MujocoPlant:
         if robot.floating_base:
             data.qpos[:3] = q[:3]
             data.qpos[3:7] = [q[6], q[3], q[4], q[5]]
-            rotation = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
-            data.qvel[:3] = rotation @ v[:3]  # MuJoCo: world linear, local angular
+            # MuJoCo: world linear, local angular
+            data.qvel[:3] = rotation_xyzw(q[3:FLOATING_BASE_NQ]) @ v[:3]
             data.qvel[3:6] = v[3:6]
         data.qpos[self._qpos_j] = q[robot.idx_q]
         data.qvel[self._qvel_j] = v[robot.idx_v]
@@ -357,8 +357,7 @@ class MujocoPlant:
             w, x, y, z = data.qpos[3:7]
             q[:3] = data.qpos[:3]
             q[3:FLOATING_BASE_NQ] = [x, y, z, w]
-            rotation = pin.Quaternion(w, x, y, z).toRotationMatrix()
-            v[:3] = rotation.T @ data.qvel[:3]
+            v[:3] = rotation_xyzw(q[3:FLOATING_BASE_NQ]).T @ data.qvel[:3]
             v[3:6] = data.qvel[3:6]
         q[robot.idx_q] = data.qpos[self._qpos_j]
         v[robot.idx_v] = data.qvel[self._qvel_j]

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from .._validation import non_negative, positive
 from ..errors import InvalidParameter
+from ..models.robot import rotation_xyzw
 from .plant import IMU_SITE, MujocoPlant
 
 __all__ = ["Measurement", "SensorModel", "Sensors"]
@@ -136,8 +137,7 @@ class Sensors:
         n = len(m.q_joints)
         quaternion = m.imu_orientation
         if model.orientation_noise:
-            rotation = pin.Quaternion(quaternion[3], *quaternion[:3]).toRotationMatrix()
-            rotation = rotation @ pin.exp3(model.orientation_noise * rng.standard_normal(3))
+            rotation = rotation_xyzw(quaternion) @ pin.exp3(model.orientation_noise * rng.standard_normal(3))
             quaternion = pin.Quaternion(rotation).coeffs().copy()  # (x, y, z, w)
         noise = np.concatenate([np.full(3, model.force_noise), np.full(3, model.torque_noise)])
         return m._replace(

@@ -25,7 +25,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from ..models.robot import FLOATING_BASE_NQ, Robot
+from ..models.robot import FLOATING_BASE_NQ, Robot, rotation_xyzw
 from ..tasks import FrameTask
 from .feedback import FeedbackGains
 from .landing import tilt
@@ -35,7 +35,7 @@ __all__ = ["BodyAttitude", "planned_tilts"]
 
 def planned_tilts(configurations: NDArray[np.float64]) -> NDArray[np.float64]:
     """θ_plan (N, 2), rad: the base's roll and pitch in each planned configuration (N, nq)."""
-    return np.array([tilt(_rotation(q)) for q in configurations])
+    return np.array([tilt(rotation_xyzw(q[3:FLOATING_BASE_NQ])) for q in configurations])
 
 
 class BodyAttitude:
@@ -58,13 +58,7 @@ class BodyAttitude:
         """Target at sample k for the estimated configuration q_a (nq,), whose base orientation is
         the IMU's: the measured rotation turned by θ_plan − θ_imu about world x and y, so that the
         task's error is that difference."""
-        measured = _rotation(q_a)
+        measured = rotation_xyzw(q_a[3:FLOATING_BASE_NQ])
         error = self._plan[k] - tilt(measured)
         turn = pin.exp3(np.array([error[0], error[1], 0.0]))
         self.task.set_target(pin.SE3(turn @ measured, np.zeros(3)), self._zero)
-
-
-def _rotation(q: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The base rotation (3, 3) of a floating-base configuration (Pinocchio's x, y, z, w)."""
-    x, y, z, w = q[3:FLOATING_BASE_NQ]
-    return pin.Quaternion(w, x, y, z).normalized().matrix()
