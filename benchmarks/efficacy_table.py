@@ -84,7 +84,7 @@ def margins_table(summary: dict) -> str:
         verdict = ""
         if margins["disturbance"] == "push" and name != reference and median is not None:
             met = median >= PUSH_BAR and base is not None and median >= 2 * base
-            verdict = "met" if met else f"**missed** (needs ≥ {max(PUSH_BAR, 2 * (base or 0)):.2f})"
+            verdict = "met (medians)" if met else f"**missed** (needs ≥ {max(PUSH_BAR, 2 * (base or 0)):.2f})"
         shown = "—" if median is None else f"{median:.3g}"
         ratio_shown = "—" if ratio is None else f"{ratio:.2f} ({arm['ratio_seeds']} seeds)"
         rows.append(f"| {name} | {len(arm['margins'])} | {shown} | {ratio_shown} | {verdict} |")
