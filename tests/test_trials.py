@@ -249,8 +249,11 @@ def test_resume_skips_done_trials_and_drops_a_partial_last_line(serial, config, 
     (resumed / RESULTS_NAME).write_text(text[: len(text) - 40])  # killed while writing the last line
     assert len(ResultsFile(resumed / RESULTS_NAME).load()) == first.ran - 1
     assert (resumed / RESULTS_NAME).read_text().endswith("\n")  # the partial line is gone from the file
-    run = run_campaign(config, resumed, serial=True)
+    seen = []
+    run = run_campaign(config, resumed, serial=True, on_progress=seen.append)
     assert (run.ran, run.reused) == (1, first.ran - 1)
+    assert seen[-1].done == seen[-1].total == first.ran
+    assert seen[-1].margins == {"open-loop": (1, 1), "zmp": (1, 1)}  # each seed's bisection ended
     assert sorted_lines(resumed) == sorted_lines(out)
 
 
@@ -349,6 +352,9 @@ def test_progress_in_a_log_prints_a_line_per_tenth():
     lines = stream.getvalue().splitlines()
     assert len(lines) == 11
     assert lines[-1] == "trials 40/40 (100 %); falls: open-loop 10/20 (50 %), zmp 0/20 (0 %)"
+    stream = io.StringIO()
+    ProgressLine(stream)(Progress(12, 60, {}, {"open-loop": (2, 10), "zmp": (1, 10)}))  # margins alone
+    assert stream.getvalue() == "trials 12/60 (20 %); margins found: open-loop 2/10, zmp 1/10\n"
 
 
 @pytest.mark.slow

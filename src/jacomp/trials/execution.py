@@ -16,6 +16,7 @@ import threading
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
+from types import MappingProxyType
 from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 from .config import Campaign
@@ -47,7 +48,9 @@ class Progress(NamedTuple):
     total: int
     """Trials to run in all (margin bisections count their most steps until they end)."""
     falls: Mapping[str, tuple[int, int]]
-    """Per controller: (falls, trials) over the levels' trials so far."""
+    """Per controller: (falls, trials) over the levels' trials so far (empty without levels)."""
+    margins: Mapping[str, tuple[int, int]] = MappingProxyType({})
+    """Per controller: (bisections finished, seeds) of the margins (empty without margins)."""
 
 
 class Executor(Protocol):
@@ -117,6 +120,7 @@ class _Tally:
         self.trials_total = len(trial_tasks(campaign))
         chains = margin_falls(campaign, records)
         self.margin_budget = dict.fromkeys(chains, campaign.margins.evaluations if campaign.margins else 0)
+        self.finished: set[tuple[int, str]] = set()
         for (seed, controller), falls in chains.items():
             self._chain(seed, controller, falls)
         for record in records.values():
@@ -125,6 +129,7 @@ class _Tally:
     def _chain(self, seed: int, controller: str, falls: list[bool]) -> None:
         if self.margins is not None and bisect(self.margins, falls).next_size is None:
             self.margin_budget[(seed, controller)] = len(falls)
+            self.finished.add((seed, controller))
 
     def _count(self, record: TrialRecord) -> None:
         self.done += 1
@@ -140,7 +145,12 @@ class _Tally:
 
     def progress(self) -> Progress:
         total = self.trials_total + sum(self.margin_budget.values())
-        return Progress(self.done, total, {k: (v[0], v[1]) for k, v in self.falls.items()})
+        falls = {k: (v[0], v[1]) for k, v in self.falls.items()} if self.trials_total else {}
+        margins = {}
+        if self.margins is not None:
+            seeds = self.margins.seeds
+            margins = {name: (sum(c == name for _, c in self.finished), seeds) for name in self.falls}
+        return Progress(self.done, total, falls, margins)
 
 
 def execute(

@@ -1,4 +1,5 @@
-"""A progress line for a campaign: trials done and the running fall rate of each controller."""
+"""A progress line for a campaign: trials done, the running fall rate of each
+controller, and how many margins' bisections have ended."""
 
 from __future__ import annotations
 
@@ -21,11 +22,17 @@ class ProgressLine:
 
     def __call__(self, progress: Progress) -> None:
         percent = 100 * progress.done // max(progress.total, 1)
-        rates = ", ".join(
-            f"{name} {falls}/{n}" + (f" ({100 * falls / n:.0f} %)" if n else "")
-            for name, (falls, n) in progress.falls.items()
-        )
-        text = f"{self.label} {progress.done}/{progress.total} ({percent} %); falls: {rates}"
+        parts = [f"{self.label} {progress.done}/{progress.total} ({percent} %)"]
+        if progress.falls:
+            rates = ", ".join(
+                f"{name} {falls}/{n}" + (f" ({100 * falls / n:.0f} %)" if n else "")
+                for name, (falls, n) in progress.falls.items()
+            )
+            parts.append(f"falls: {rates}")
+        if progress.margins:
+            found = ", ".join(f"{name} {done}/{seeds}" for name, (done, seeds) in progress.margins.items())
+            parts.append(f"margins found: {found}")
+        text = "; ".join(parts)
         finished = progress.done >= progress.total
         if self._tty:
             print(f"\r{text}\x1b[K", end="\n" if finished else "", file=self.stream, flush=True)
