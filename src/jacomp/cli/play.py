@@ -175,6 +175,8 @@ def _application(name: Application, output: Path) -> int:
         )
     for path in result.files:
         print(f"{'':<10} {path}")
+    if result.no_animation is not None:
+        print(f"jacomp: no animation: {result.no_animation}", file=sys.stderr)
     return 1 if result.compensated.fell else 0
 
 

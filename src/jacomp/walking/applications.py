@@ -1,4 +1,5 @@
-"""The applications of Sec. II on a walking robot, open loop against compensated, as figures.
+"""The applications of Sec. II on a walking robot, and a push stepped out (issue 12), open loop
+against compensated, as figures.
 
 - ``payload``: a load the model lacks (30 % of biped17's mass behind its torso). The ``zmp`` law
   learns the CoM offset that brings the measured ZMP back onto the plan.
@@ -22,7 +23,6 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Literal, NamedTuple, get_args
@@ -110,6 +110,8 @@ class ApplicationResult(NamedTuple):
     open_loop: Playback
     compensated: Playback
     files: tuple[Path, ...]
+    no_animation: str | None = None
+    """Why the push's runs were not animated (no offscreen OpenGL here), or None."""
 
 
 def run_application(
@@ -124,7 +126,7 @@ def run_application(
     robot = load_robot(settings.robot)
     trajectory = generate_gait(robot, settings.gait).trajectory
     errors = settings.errors(sum(inertia.mass for inertia in robot.model.inertias), WalkPlan.of(trajectory))
-    runs = {}
+    runs, no_animation = {}, None
     for arm in ("open-loop", "compensated"):
         walker = (
             WalkingCompensator(
@@ -141,11 +143,19 @@ def run_application(
         written.append(write_atomic(stage / f"{name}.json", json.dumps(summary, indent=2) + "\n"))
         if name == "push":
             written.append(_push_figure(robot, runs, trajectory, errors.pushes, stage / f"{name}.png"))
-            written += _animations(robot, runs, trajectory.T, stage, name)
+            try:  # an animation of each run, where offscreen rendering runs
+                written += [
+                    render_run(robot, r.log, stage / f"{name}-{arm}.gif", T=trajectory.T)
+                    for arm, r in runs.items()
+                ]
+            except RenderingUnavailable as exc:
+                no_animation = str(exc)
         else:
             written.append(_figure(name, runs, trajectory.plan, stage / f"{name}.png"))
     files = tuple(out / path.name for path in written)
-    return ApplicationResult(name, trajectory, errors, runs["open-loop"], runs["compensated"], files)
+    return ApplicationResult(
+        name, trajectory, errors, runs["open-loop"], runs["compensated"], files, no_animation
+    )
 
 
 def _contact(run: Playback) -> ContactLog:
@@ -193,15 +203,6 @@ def _figure(
     }
     figure.suptitle(titles[name], fontsize=10)
     return save_figure(figure, path, dpi=110)
-
-
-def _animations(robot: Robot, runs: dict[str, Playback], T: float, stage: Path, name: str) -> list[Path]:
-    """A GIF of each run where offscreen rendering runs (else none, said on stderr)."""
-    try:
-        return [render_run(robot, run.log, stage / f"{name}-{arm}.gif", T=T) for arm, run in runs.items()]
-    except RenderingUnavailable as exc:
-        print(f"jacomp: no animation: {exc}", file=sys.stderr)
-        return []
 
 
 def _taken_footprints(
