@@ -369,7 +369,7 @@ def test_the_documented_example_and_the_shipped_campaigns_are_valid():
     check_campaign(campaign)  # every level's first plant builds
     for path in sorted((root / "examples" / "trials").glob("*.toml")):
         campaign = parse_campaign(path.read_text(), path=path)
-        assert campaign.reference is not None and campaign.levels
+        assert campaign.reference is not None and (campaign.levels or campaign.margins is not None)
 
 
 def test_a_campaigns_gains_are_set_over_the_robots(tmp_path):
