@@ -404,10 +404,8 @@ def test_a_pushed_talos_steps_out_where_open_loop_falls(tmp_path):
                 assert np.linalg.norm(xy - xy[0], axis=1).max() < 0.01, (side, start * plan.T)
     names = {p.name for p in result.files}
     assert {"push-open-loop.csv", "push-compensated.csv", "push.json", "push.png"} <= names
-    assert names - {"push-open-loop.csv", "push-compensated.csv", "push.json", "push.png"} in (
-        set(),  # no offscreen rendering here
-        {"push-open-loop.gif", "push-compensated.gif"},
-    )
+    gifs = names - {"push-open-loop.csv", "push-compensated.csv", "push.json", "push.png"}
+    assert gifs == (set() if result.no_animation else {"push-open-loop.gif", "push-compensated.gif"})
 
 
 def test_capture_adjustment_is_the_linear_inverted_pendulum_at_touchdown():
