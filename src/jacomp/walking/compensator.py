@@ -190,10 +190,7 @@ class WalkingCompensator:
         self._loaded_force = LOADED_RATIO * float(
             sum(i.mass for i in robot.model.inertias) * -robot.model.gravity.linear[2]
         )
-        self._stepping_target = np.zeros(2)
-        self._dcm_error, self._commanded_previous, self._dcm_stance = np.zeros(2), np.zeros(2), -1
-        self._dcm_steady = np.zeros(2)
-        self._carry_shift = np.zeros(2)
+        self._reset_stepping()
         self._carry_decay = math.exp(-self.T / CARRY_TIME)
         self._sole_width = robot.sole_size[1] if robot.sole_size is not None else 0.0
 
@@ -215,11 +212,15 @@ class WalkingCompensator:
         self.law.reset()
         self._swing.reset()
         self._landing.reset()
+        self._reset_stepping()
+        self.estimator.reset(self._q0, self._stance)
+
+    def _reset_stepping(self) -> None:
+        """The step adjustment's state back to the start of a walk: no target, no DCM error."""
         self._stepping_target = np.zeros(2)
         self._dcm_error, self._commanded_previous, self._dcm_stance = np.zeros(2), np.zeros(2), -1
         self._dcm_steady = np.zeros(2)
         self._carry_shift = np.zeros(2)
-        self.estimator.reset(self._q0, self._stance)
 
     def step(
         self, k: int, *, q_t: NDArray[np.float64], v_t: NDArray[np.float64], measurement: Measurement
