@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import non_negative, positive
-from ..errors import InvalidParameter, RobotModelError
+from ..errors import InvalidParameter
 from ..models.robot import Robot
 
 __all__ = ["StepAdjustment", "SwingOffset", "capture_adjustment", "default_stepping", "resolve_stepping"]
@@ -159,11 +159,9 @@ class SwingOffset:
 
 
 def default_stepping(robot: Robot) -> StepAdjustment | None:
-    """`StepAdjustment()` when the robot description's ``[walking] stepping`` is true, else None."""
-    value = robot.walking.get("stepping", False)
-    if not isinstance(value, bool):
-        raise RobotModelError(f"{robot.name}: [walking] stepping must be true or false, got {value!r}")
-    return StepAdjustment() if value else None
+    """`StepAdjustment()` when the robot description's ``[walking] stepping`` is true (a bool,
+    checked when the description is read), else None."""
+    return StepAdjustment() if robot.walking.get("stepping", False) else None
 
 
 def resolve_stepping(robot: Robot, stepping: StepAdjustment | bool | None) -> StepAdjustment | None:
