@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -57,6 +58,8 @@ def real(value: object, name: str) -> float:
 
 def as_array(value: ArrayLike, name: str, what: str) -> NDArray[np.float64]:
     """``value`` as a new float array; strings and complex values refused, naming ``name``."""
+    if type(value) is np.ndarray and value.dtype == np.float64:  # the common case, checked first
+        return value.copy()
     if np.iscomplexobj(value):
         raise ShapeMismatch(f"{name}: expected {what}, got complex values")
     try:
@@ -77,12 +80,22 @@ def as_vector(value: ArrayLike, size: int, name: str, *, bound: float = math.inf
     return array
 
 
+_SMALL = 8
+"""Up to this many entries `check_finite` tests in plain Python."""
+
+
 def check_finite(array: NDArray[np.float64], name: str, *, bound: float = math.inf) -> None:
     """`NonFiniteValue` for NaN or Inf in ``array``, `InvalidParameter` for |x| > ``bound``."""
+    limit = min(bound, sys.float_info.max)  # NaN fails every comparison, Inf this limit
+    if array.size <= _SMALL:  # plain Python is faster than a NumPy pass on a few entries
+        if all(-limit <= x <= limit for x in array.ravel().tolist()):
+            return
+    elif float(np.abs(array).max()) <= limit:  # NaN propagates through max
+        return
     if not np.isfinite(array).all():
         bad = np.flatnonzero(~np.isfinite(array)).tolist()
         raise NonFiniteValue(f"{name}: NaN or Inf at index {bad}")
-    if array.size and float(np.max(np.abs(array))) > bound:
+    if float(np.max(np.abs(array))) > bound:
         bad = np.flatnonzero(np.abs(array) > bound).tolist()
         raise InvalidParameter(
             f"{name}: |value| > {bound:g} at index {bad} (largest {float(np.max(np.abs(array))):.3g}): "

@@ -450,35 +450,31 @@ class MujocoPlant:
     def ground_contact(self) -> GroundContact:
         """Centre of pressure (m, world) and normal force (N) of the floor contacts, and the soles that
         touch the floor."""
-        model, data = self.model, self.data
+        model, data, floor = self.model, self.data, self._floor_id
+        contacts = data.contact  # arrays over the ncon contacts
+        geom1, geom2 = contacts.geom1, contacts.geom2
+        on_floor = np.flatnonzero((geom1 == floor) | (geom2 == floor))
         force = np.zeros(6)
-        total, moment = 0.0, np.zeros(2)
-        soles = set()
-        for i in range(data.ncon):
-            contact = data.contact[i]
-            if self._floor_id not in (contact.geom1, contact.geom2):
-                continue
+        normal = np.empty(len(on_floor))
+        for j, i in enumerate(on_floor.tolist()):
             mujoco.mj_contactForce(model, data, i, force)
-            normal = abs(force[0] * contact.frame[2])  # vertical part of the normal force
-            total += normal
-            moment += normal * contact.pos[:2]
-            other = contact.geom2 if contact.geom1 == self._floor_id else contact.geom1
-            role = self._sole_body.get(int(model.geom_bodyid[other]))
-            if role is not None and normal > 0:  # a sole touching with no force bears nothing
-                soles.add(role)
-        cop = moment / total if total > 0 else np.full(2, np.nan)
-        return GroundContact(cop, total, frozenset(soles))
+            normal[j] = force[0]
+        normal = np.abs(normal * contacts.frame[on_floor, 2])  # the normal force's vertical part
+        total = float(normal.sum())
+        if total <= 0:
+            return GroundContact(np.full(2, np.nan), total, frozenset())
+        others = np.where(geom1[on_floor] == floor, geom2[on_floor], geom1[on_floor])
+        bodies = model.geom_bodyid[others[normal > 0]]  # a sole touching with no force bears nothing
+        soles = frozenset(role for b in bodies.tolist() if (role := self._sole_body.get(b)) is not None)
+        return GroundContact(normal @ contacts.pos[on_floor, :2] / total, total, soles)
 
     def feet_touch(self) -> bool:
         """Whether the two sole boxes are in contact with each other (a foot strikes the other)."""
-        data, boxes = self.data, self._sole_boxes
-        if len(boxes) < 2:
+        if len(self._sole_boxes) < 2:
             return False
-        for i in range(data.ncon):
-            contact = data.contact[i]
-            if {contact.geom1, contact.geom2} == boxes:
-                return True
-        return False
+        a, b = self._sole_boxes
+        geom1, geom2 = self.data.contact.geom1, self.data.contact.geom2
+        return bool(np.any(((geom1 == a) & (geom2 == b)) | ((geom1 == b) & (geom2 == a))))
 
     def centre_of_mass(self) -> NDArray[np.float64]:
         """The plant's true centre of mass in the world (3,), m (its masses, not the model's)."""

@@ -263,7 +263,8 @@ class WalkingCompensator:
         compensator = self._compensators[stance]
         # the CoM task acts on the commanded posture, in the stance sole's frame: kinematics only,
         # no loop through the servos, the ground and the IMU; the law's offset carries the feedback
-        shortfall, commanded = self._com_shortfall(stance, k, q_t + compensator.dq, state.soles[stance])
+        commanded_com, commanded_other = self._commanded(stance, q_t + compensator.dq)
+        shortfall, commanded = self._com_shortfall(stance, k, commanded_com, state.soles[stance])
         self._com_tasks[stance].set_target(
             state.com[:2] + shortfall + reference.offset, reference.com_velocity
         )
@@ -279,7 +280,7 @@ class WalkingCompensator:
             state.soles, swing=swing, loaded=state.normal_force > self._loaded_force
         )
         error = self._relative_error(
-            stance, q_t, compensator.dq, state.soles[stance], outward, self._landing.value
+            stance, q_t, commanded_other, state.soles[stance], outward, self._landing.value
         )
         velocity = CONSTRAINT_GAIN * error
         velocity[:3] += state.soles[stance].rotation @ np.array([offset_rate[0], offset_rate[1], 0.0])
@@ -331,21 +332,20 @@ class WalkingCompensator:
         self,
         stance: int,
         q_t: NDArray[np.float64],
-        dq: NDArray[np.float64],
+        commanded: pin.SE3,
         stance_sole: pin.SE3,
         outward: NDArray[np.float64],
         tilt: NDArray[np.float64],
     ) -> NDArray[np.float64]:
         """Pose of the other sole relative to the stance sole at q_t (shifted ``outward``, m in the
-        stance sole's frame, and tilted by ``tilt``, rad about world x and y) minus at q_t + Δq
-        (6,), in world-aligned axes (position m, rotation vector rad)."""
+        stance sole's frame, and tilted by ``tilt``, rad about world x and y) minus ``commanded``,
+        that at q_t + Δq (6,), in world-aligned axes (position m, rotation vector rad)."""
         rotation = stance_sole.rotation
         planned = self._relative_pose(stance, q_t)
         planned.translation = planned.translation + outward
         if tilt.any():
             turn = rotation.T @ pin.exp3(np.array([tilt[0], tilt[1], 0.0])) @ rotation
             planned.rotation = turn @ planned.rotation
-        commanded = self._relative_pose(stance, q_t + dq)
         return np.concatenate(
             [
                 rotation @ (planned.translation - commanded.translation),
@@ -378,17 +378,22 @@ class WalkingCompensator:
         self._dcm_error += (self.T / DCM_FILTER_TIME) * (raw - self._dcm_error)
         return self._dcm_error.copy()
 
-    def _com_shortfall(
-        self, stance: int, k: int, q_joints: NDArray[np.float64], stance_sole: pin.SE3
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Planned minus commanded CoM (2,), both relative to their stance sole in its frame,
-        turned to world axes by the measured heading of the stance sole; and the commanded CoM
-        relative to the stance sole in those axes (2,), m."""
+    def _commanded(self, stance: int, q_joints: NDArray[np.float64]) -> tuple[NDArray[np.float64], pin.SE3]:
+        """At the commanded posture q_joints: the CoM in the stance sole's frame (3,), m, and the
+        other sole's placement relative to the stance sole (one kinematics pass for both)."""
         model, data, q = self.robot.model, self._data, self._q_model
         q[self.robot.idx_q] = q_joints
-        com = pin.centerOfMass(model, data, q, False)
+        com = pin.centerOfMass(model, data, q, False)  # the forward kinematics on the way
         sole = pin.updateFramePlacement(model, data, self._sole_ids[stance])
-        commanded = sole.rotation.T @ (com - sole.translation)
+        other = pin.updateFramePlacement(model, data, self._sole_ids[1 - stance])
+        return sole.rotation.T @ (com - sole.translation), sole.actInv(other)
+
+    def _com_shortfall(
+        self, stance: int, k: int, commanded: NDArray[np.float64], stance_sole: pin.SE3
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Planned minus ``commanded`` CoM (2,), both relative to their stance sole in its frame,
+        turned to world axes by the measured heading of the stance sole; and the commanded CoM
+        relative to the stance sole in those axes (2,), m."""
         planned_sole = self.plan.soles[stance, k]
         planned = _turn(self.plan.com[k, :2] - planned_sole[:2], -planned_sole[3])
         heading = _heading(stance_sole)
