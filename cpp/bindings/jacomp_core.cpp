@@ -33,17 +33,26 @@ namespace
     return nb::cast(Array(data, {static_cast<size_t>(x.size())}, owner), nb::rv_policy::move);
   }
 
-  /// One step; on success ``factory(q_d, v_d, dq, v_c, x_err, condition, v_c_norm, scale)``
-  /// (jacomp.Correction), else the Status: one call per sample from Python.
-  nb::object step_into(
+  using Output = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+  /// One step; on success its correction written into ``out``, a float64 vector of 4 n + m_t + 3
+  /// (q_d, v_d, dq, v_c, x_err, then condition, v_c_norm, scale): one call per sample from
+  /// Python, whose arrays are views of one copy of ``out`` (a NumPy export per array costs more
+  /// than the step).
+  Status step_into(
     Compensator & compensator, const Vector & q_t, const Vector & v_t, const Vector & q_a, const Vector & v_a,
-    nb::handle factory)
+    Output out)
   {
     const Status status = compensator.step(q_t, v_t, q_a, v_a);
     if (status != Status::OK)
-      return nb::cast(status);
+      return status;
     const Correction & c = compensator.correction();
-    return factory(copy(c.q_d), copy(c.v_d), copy(c.dq), copy(c.v_c), copy(c.x_err), c.condition, c.v_c_norm, c.scale);
+    const Eigen::Index n = c.q_d.size(), m = c.x_err.size();
+    if (static_cast<Eigen::Index>(out.shape(0)) != 4 * n + m + 3)
+      return Status::INVALID_ARGUMENT;
+    Eigen::Map<Eigen::VectorXd> o(out.data(), 4 * n + m + 3);
+    o << c.q_d, c.v_d, c.dq, c.v_c, c.x_err, c.condition, c.v_c_norm, c.scale;
+    return Status::OK;
   }
 } // namespace
 
@@ -166,7 +175,7 @@ NB_MODULE(_core, m)
     .def("step", &Compensator::step, "q_t"_a.noconvert(), "v_t"_a.noconvert(), "q_a"_a.noconvert(), "v_a"_a.noconvert())
     .def("check", &Compensator::check, "q_t"_a.noconvert(), "v_t"_a.noconvert(), "q_a"_a.noconvert(), "v_a"_a.noconvert())
     .def("step_into", &step_into, "q_t"_a.noconvert(), "v_t"_a.noconvert(), "q_a"_a.noconvert(), "v_a"_a.noconvert(),
-         "factory"_a)
+         "out"_a.noconvert())
     .def_prop_ro("failure", &Compensator::failure)
     .def_prop_ro("dq", [](const Compensator & c) { return copy(c.dq()); })
     .def_prop_ro("J", [](const Compensator & c) { return nb::cast(Eigen::MatrixXd(c.stack().J())); })

@@ -58,7 +58,7 @@ class CoreBackend:
                 "`pip install --no-build-isolation ./cpp` in a jacomp checkout (docs/core.md)"
             ) from None
         self._core_module = core  # mypy keeps the module's own types on the attribute
-        self._status = core.Status
+        self._ok = core.Status.OK
         self._compensator = compensator
         robot, stack = compensator.robot, compensator.stack
         self._model = core.model_from_pinocchio(robot.model)  # the core keeps a reference to it
@@ -99,6 +99,9 @@ class CoreBackend:
             else:
                 self._targets.append((task, core_task))
         self._translation = np.zeros(3)
+        n, m = robot.n_joints, stack.m_t
+        self._out = np.empty(4 * n + m + 3)  # the core writes each correction here (step_into)
+        self._slices = [slice(i * n, (i + 1) * n) for i in range(4)] + [slice(4 * n, 4 * n + m)]
 
     def _task(self, task: Task) -> jacomp_core.Task:
         rows = [int(r) for r in task.rows]
@@ -174,15 +177,17 @@ class CoreBackend:
         self._send()
         try:
             # as given: the core reads float64 vectors without a copy and raises TypeError otherwise
-            result = self.core.step_into(*inputs, self._correction)  # type: ignore[arg-type]
+            status = self.core.step_into(*inputs, self._out)  # type: ignore[arg-type]
         except TypeError:  # not float64 vectors: convert as the Python path does, then again
             inputs = arrays = self._normalised(inputs)
-            result = self.core.step_into(*arrays, self._correction)
-        if isinstance(result, self._status):
+            status = self.core.step_into(*arrays, self._out)
+        if status is not self._ok:
             if capturing:  # nothing may stay changed: targets captured by this call are released
                 stack.release_targets()
-            self._raise(result, inputs)
-        return result
+            self._raise(status, inputs)
+        out = self._out.copy()  # one copy; the correction's arrays are views of it
+        condition, v_c_norm, scale = out[-3:].tolist()
+        return self._correction(*(out[s] for s in self._slices), condition, v_c_norm, scale)
 
     def _send(self) -> None:
         """Targets and constraint velocities to the core. The tasks write them in place (their
