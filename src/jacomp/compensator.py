@@ -195,7 +195,7 @@ class Compensator:
         if self._core is not None:
             return self._core.step(q_t, v_t, q_a, v_a)
         for name, value in zip(_INPUT_NAMES, (q_t, v_t, q_a, v_a)):
-            if np.iscomplexobj(value):
+            if not (type(value) is np.ndarray and value.dtype == np.float64) and np.iscomplexobj(value):
                 raise NonFiniteValue(f"{name}: complex values are not configurations or velocities")
         try:
             qt, vt = np.asarray(q_t, dtype=np.float64), np.asarray(v_t, dtype=np.float64)
@@ -209,7 +209,7 @@ class Compensator:
             self._raise_out_of_range()
         if self.robot.floating_base:
             self._check_quaternion()
-        self.limits.check_reference(self._q_t)
+        self.limits._check_reference(self._q_t)  # the inputs are finite: checked above
         stack = self.stack
         capturing = not stack.targets_ready
         try:
@@ -250,7 +250,7 @@ class Compensator:
             v_c = v_c * scale
         if not _all_finite(v_c):
             self._raise_non_finite()
-        limited = self.limits.apply(q_t=self._q_t, v_t=self._v_t, dq=self._dq, v_c=v_c, T=self.T)
+        limited = self.limits._apply(q_t=self._q_t, v_t=self._v_t, dq=self._dq, v_c=v_c, T=self.T)
         return limited.q_d, limited.v_d, limited.dq, limited.v_c, solution, scale * limited.scale
 
     def _solve(self, jacobian: NDArray[np.float64], frozen: NDArray[np.bool_] | None = None) -> tuple:

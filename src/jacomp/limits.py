@@ -100,7 +100,10 @@ class JointLimits:
 
     def check_reference(self, q_t: NDArray[np.float64]) -> None:
         """`JointLimitExceeded` if the precalculated q_t (n,) itself is beyond a position limit."""
-        q_t = self._joint_vector(q_t, "q_t")
+        self._check_reference(self._joint_vector(q_t, "q_t"))
+
+    def _check_reference(self, q_t: NDArray[np.float64]) -> None:
+        """`check_reference` for a q_t (n,) already known to be a finite float vector."""
         outside = (q_t < self.lower - REFERENCE_TOLERANCE) | (q_t > self.upper + REFERENCE_TOLERANCE)
         if outside.any():
             j = int(np.flatnonzero(outside)[0])
@@ -132,6 +135,19 @@ class JointLimits:
         """The command for the correction ``v_c`` added to Δq (``dq``, before this sample)."""
         q_t, v_t = self._joint_vector(q_t, "q_t"), self._joint_vector(v_t, "v_t")
         dq, v_c = self._joint_vector(dq, "dq"), self._joint_vector(v_c, "v_c")
+        return self._apply(q_t=q_t, v_t=v_t, dq=dq, v_c=v_c, T=T)
+
+    def _apply(
+        self,
+        *,
+        q_t: NDArray[np.float64],
+        v_t: NDArray[np.float64],
+        dq: NDArray[np.float64],
+        v_c: NDArray[np.float64],
+        T: float,
+    ) -> Limited:
+        """`apply` for arguments already known to be finite float vectors (n,): the compensator's
+        step, which has checked them."""
         step = v_c * T
         moved = step + dq
         q_d = q_t + moved
