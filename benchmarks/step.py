@@ -1,14 +1,19 @@
 """Cost of one compensator step (µs, median of many runs): the Python path, the C++ core called
-from Python, and the core called from C++, in one run.
+from Python, and the core called from C++, in one run, against the floor measured in the same
+C++ process.
 
     python benchmarks/step.py [--runs N]
 
 Cases: scara4 with the foot task (x, y); Talos (32 joints, free-flyer) with CoM (x, y, z) and
 the right-sole position (x, y, z) while the left sole is the support (6-D, eliminated from the
 base: the 12 rows of issue 10, 6 of them the support's), and with CoM (x, y) while the right sole
-is held in 6-D (double support). Bars of issue 10: the Talos CoM + sole case within 4.3 µs from
-C++ and 8 µs from Python, scara4 within 1 µs from C++. The Pinocchio floor is the kinematics
-alone (joint Jacobians, frame placements, CoM Jacobian), from Python.
+is held in 6-D (double support). The floor (jacomp_bench_step) is issue 10's: the same rows
+stacked whole and solved with Pinocchio and Eigen alone (kinematics, J J^T + k I by a
+preallocated LLT, integration), without the compensator's checks, condition estimate and limits.
+Issue 10's bars are absolute times measured against a floor of 3.5 µs on its machine: the Talos
+CoM + sole case within 4.3 µs from C++ (1.23 floors) and 8 µs from Python (2.29 floors), scara4
+within 1 µs from C++. They are judged here in floors of the same run, so that a slower or shared
+machine does not move them. Kinem.: Pinocchio's kinematics alone, from Python.
 """
 
 from __future__ import annotations
@@ -30,8 +35,10 @@ try:
 except ImportError:  # the pure-Python install: the Python path only
     jacomp_core = None
 
+ISSUE_FLOOR = 3.5
+"""The floor of the Talos CoM + sole case on issue 10's machine, µs: its bars' unit."""
 BARS = {"scara4": {"C++": 1.0}, "talos CoM": {"C++": 4.3, "core (Py)": 8.0}}
-"""Issue 10's bars, µs."""
+"""Issue 10's bars, µs on its machine (ISSUE_FLOOR)."""
 
 
 def median_us(fn: Callable[[], object], runs: int, batch: int = 50) -> float:
@@ -83,8 +90,11 @@ def cases() -> dict[str, tuple[str, jc.Robot, Callable[[str], jc.Compensator], l
     }
 
 
-def cpp_step_us(robot: jc.Robot, lines: list[str], q_t: np.ndarray, q_a: np.ndarray, runs: int) -> float:
-    """The C++ benchmark (jacomp_bench_step) on the same problem, µs per step."""
+def cpp_step_us(
+    robot: jc.Robot, lines: list[str], q_t: np.ndarray, q_a: np.ndarray, runs: int
+) -> tuple[float, float]:
+    """The C++ benchmark (jacomp_bench_step) on the same problem: the core's step and the floor,
+    µs per step."""
     with tempfile.TemporaryDirectory() as folder:
         model, case = Path(folder) / "model.txt", Path(folder) / "case.txt"
         robot.model.saveToText(str(model))
@@ -101,7 +111,8 @@ def cpp_step_us(robot: jc.Robot, lines: list[str], q_t: np.ndarray, q_a: np.ndar
             text=True,
             check=True,
         ).stdout
-    return float(output.split("step_us")[1].split()[0])
+    figures = dict(line.split()[:2] for line in output.splitlines() if line.endswith(tuple("0123456789")))
+    return float(figures["step_us"]), float(figures["floor_us"])
 
 
 def main() -> None:
@@ -114,8 +125,9 @@ def main() -> None:
     print(f"jacomp {jc.__version__}: one compensator step, median of {args.runs} calls, µs of CPU time")
     if jacomp_core is None:
         print("(jacomp_core is not installed: the Python path only; pip install --no-build-isolation ./cpp)")
-    columns = ("python", "core (Py)", "C++")
+    columns = ("python", "core (Py)", "C++", "floor")
     print(f"{'case':<66} {'rows':>4} " + " ".join(f"{c:>9}" for c in columns) + f" {'kinem.':>7}  bars")
+    talos_floor, rows = None, []
     for name, (bar_key, robot, make, lines) in cases().items():
         q_a = robot.q0.copy()
         q_a[robot.idx_q] += 0.05 * rng.standard_normal(robot.n_joints)
@@ -130,19 +142,29 @@ def main() -> None:
             core = make("core")
             core.step(q_t=q_t, v_t=v_t, q_a=q_a, v_a=v_a)
             times["core (Py)"] = median_us(lambda: core.step(q_t=q_t, v_t=v_t, q_a=q_a, v_a=v_a), args.runs)  # noqa: B023
-            times["C++"] = cpp_step_us(robot, lines, q_t, q_a, args.runs)
+            times["C++"], times["floor"] = cpp_step_us(robot, lines, q_t, q_a, args.runs)
+            if bar_key == "talos CoM":
+                talos_floor = times["floor"]
+        rows.append((name, bar_key, comp.stack.m, times, kinematics))
+    for name, bar_key, m, times, kinematics in rows:  # the bars in the Talos floor: all measured first
         cells = " ".join(f"{times[c]:9.2f}" if c in times else f"{'-':>9}" for c in columns)
-        bars = ", ".join(
-            f"{c} {times[c]:.2f}/{bar:.1f} = {times[c] / bar:.2f}"
-            for c, bar in BARS.get(bar_key, {}).items()
-            if c in times
-        )
-        print(f"{name:<66} {comp.stack.m:>4} {cells} {kinematics:7.2f}  {bars}")
-    print("python: the Python path (the reference); core (Py): backend='core', the C++ core behind the same")
-    print(
-        "Python API; C++: the core called from C++ (jacomp_bench_step); kinem.: Pinocchio's kinematics from"
-    )
-    print("Python; bars: measured/bar of issue 10 (<= 1 meets it).")
+        print(f"{name:<66} {m:>4} {cells} {kinematics:7.2f}  {bars(bar_key, times, talos_floor)}")
+    print("python: the Python path (the reference); core (Py): backend='core', the C++ core behind the")
+    print("same Python API; C++: the core called from C++; floor: the same rows with Pinocchio and Eigen")
+    print("alone, in the C++ process; kinem.: Pinocchio's kinematics from Python. Bars: issue 10's in")
+    print(f"floors of the Talos case (its {ISSUE_FLOOR} µs), measured/bar (<= 1 meets it).")
+
+
+def bars(key: str, times: dict[str, float], floor: float | None) -> str:
+    """Issue 10's bars of one case, in Talos floors of this run: measured / bar."""
+    if floor is None:
+        return ""
+    verdicts = []
+    for c, bar in BARS.get(key, {}).items():
+        if c in times:
+            measured, allowed = times[c] / floor, bar / ISSUE_FLOOR
+            verdicts.append(f"{c} {measured:.2f}/{allowed:.2f} floors = {measured / allowed:.2f}")
+    return ", ".join(verdicts)
 
 
 if __name__ == "__main__":
