@@ -62,6 +62,7 @@ namespace
       J_.setZero(m, model.nv);
       frame_J_.setZero(6, model.nv);
       rhs_.setZero(m);
+      y_.setZero(m);
       A_.setZero(m, m);
       llt_ = Eigen::LLT<Eigen::MatrixXd>(m);
       v_.setZero(model.nv);
@@ -95,10 +96,14 @@ namespace
       A_.noalias() = J_ * J_.transpose();
       A_.diagonal().array() += k_;
       llt_.compute(A_);
-      llt_.solveInPlace(rhs_);
-      v_.noalias() = J_.transpose() * rhs_;
+      y_ = rhs_;
+      llt_.solveInPlace(y_);
+      v_.noalias() = J_.transpose() * y_;
       dq_ += T_ * v_;
     }
+
+    /// |(J J^T + k I) y - rhs| / |rhs| of the last step: the LLT solved the damped system.
+    double residual() const { return (A_ * y_ - rhs_).norm() / rhs_.norm(); }
 
   private:
     static constexpr double gain_ = 5.0;
@@ -107,7 +112,7 @@ namespace
     std::vector<FloorBlock> blocks_;
     double k_, T_;
     Eigen::MatrixXd J_, frame_J_, A_;
-    Eigen::VectorXd rhs_, v_, dq_;
+    Eigen::VectorXd rhs_, y_, v_, dq_;
     Eigen::LLT<Eigen::MatrixXd> llt_;
   };
 
@@ -213,6 +218,12 @@ int main(int argc, char ** argv)
     }
     const Eigen::VectorXd first = compensator.correction().q_d;
     Floor floor(model, blocks, DEFAULT_K, options.T);
+    floor.step(q_a);
+    if (!(floor.residual() < 1e-9)) // a floor that solves something else would measure nothing
+    {
+      std::fprintf(stderr, "the floor does not solve its rows: residual %g\n", floor.residual());
+      return 1;
+    }
     // alternated, so that a slower stretch of a shared machine weighs on both alike
     double step_us = 0.0, floor_us = 0.0;
     for (int round = 0; round < 2; ++round)
