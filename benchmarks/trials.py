@@ -3,11 +3,13 @@ open-loop one on the same robot.
 
     python benchmarks/trials.py [--trials N]
 
-For biped17 and Talos, 10-step walks: N paired trials (masses ±10 %) of each controller, open
-loop and the ZMP-feedback compensator, run one after the other in this process through the
-campaign's own trial runner (plant build, draw, playback), so one core; then the cost of one
-4 ms control sample, the compensated loop (sensors, estimator, compensator, servos, physics)
-against the open-loop replay (servos and physics) on the nominal plant, best of three runs.
+For biped17, Talos and the G1, 10-step walks: N paired trials (masses ±10 %) of each controller,
+open loop and the robot's default walking compensator (the campaigns' "compensated": its
+description's law, gains and step adjustment), run one after the other in this process through
+the campaign's own trial runner (plant build, draw, playback), so one core; then the cost of one
+control sample, the compensated loop (sensors, estimator, compensator, servos, physics) against
+the open-loop replay (servos and physics) on the nominal plant, best of three runs, in this
+thread's CPU time (the machine may be shared).
 """
 
 from __future__ import annotations
@@ -26,7 +28,9 @@ from jacomp.walking import WalkingCompensator
 WALKS = {
     "biped17": "{steps = 10, length = 0.06}",
     "talos": "{steps = 10, length = 0.1, duration = 0.8, double_support = 0.2, clearance = 0.05}",
+    "g1": "{steps = 10, length = 0.1}",
 }
+"""The walks of the walking bar (examples/trials/walking-bar-<robot>.toml)."""
 
 CAMPAIGN = """
 robot = "{robot}"
@@ -38,9 +42,8 @@ gait = {walk}
 name = "open-loop"
 kind = "open_loop"
 [[controllers]]
-name = "zmp"
+name = "compensated"
 kind = "compensated"
-feedback = "zmp"
 [[levels]]
 name = "masses"
 mass_scale = {{uniform = [0.9, 1.1]}}
@@ -48,14 +51,15 @@ mass_scale = {{uniform = [0.9, 1.1]}}
 
 
 def per_sample(robot, trajectory, *, compensated: bool) -> float:
-    """Best wall time of one control sample over three playbacks, s."""
+    """Best CPU time of this thread per control sample over three playbacks, s."""
     best = float("inf")
     for _ in range(3):
         plant = MujocoPlant(robot)
-        walker = WalkingCompensator(robot, trajectory, feedback="zmp") if compensated else None
+        walker = WalkingCompensator(robot, trajectory) if compensated else None
         sensors = Sensors(plant, T=trajectory.T) if compensated else None
+        start = time.thread_time()
         result = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker, sensors=sensors)
-        best = min(best, result.wall / len(result.log))
+        best = min(best, (time.thread_time() - start) / len(result.log))
     return best
 
 
@@ -71,28 +75,30 @@ def main() -> None:
         text = CAMPAIGN.format(robot=name, trials=args.trials, walk=walk)
         campaign = parse_campaign(text, path=Path(f"benchmark-{name}.toml"))
         setup = prepare(campaign.robot, campaign.walk)  # once per worker in a campaign: not timed
-        walls: dict[str, list[float]] = {"open-loop": [], "zmp": []}
+        walls: dict[str, list[float]] = {"open-loop": [], "compensated": []}
         falls = dict.fromkeys(walls, 0)
         for i in range(args.trials):
             for controller in walls:
-                start = time.perf_counter()
+                start = time.thread_time()
                 record = run_trial(campaign, TrialTask("trial", "masses", i, controller))
-                walls[controller].append(time.perf_counter() - start)
+                walls[controller].append(time.thread_time() - start)
                 falls[controller] += record.fell
         total = sum(map(sum, walls.values()))
         rate = 60.0 * sum(map(len, walls.values())) / total
         mean = {k: sum(v) / len(v) for k, v in walls.items()}
         open_sample = per_sample(setup.robot, setup.trajectory, compensated=False)
         closed_sample = per_sample(setup.robot, setup.trajectory, compensated=True)
+        opened, closed = mean["open-loop"], mean["compensated"]
         print(
-            f"{name:<8} {2 * args.trials:>6} {rate:>15.1f} {mean['open-loop']:>14.2f}s {mean['zmp']:>10.2f}s "
+            f"{name:<8} {2 * args.trials:>6} {rate:>15.1f} {opened:>14.2f}s {closed:>10.2f}s "
             f"{open_sample * 1e6:>9.0f}µs {closed_sample * 1e6:>11.0f}µs {closed_sample / open_sample:>11.2f}"
-            f"  falls: open loop {falls['open-loop']}/{args.trials}, compensated {falls['zmp']}/{args.trials}"
+            f"  falls: open loop {falls['open-loop']}/{args.trials}, "
+            f"compensated {falls['compensated']}/{args.trials}"
         )
     print(
-        "trials/core-min: paired trials (half open loop, half compensated) per minute of one core; a "
-        "sample: one 4 ms\ncontrol period (the physics at 1 kHz inside it); closed/open: the issue aims "
-        "for at most 1.5. A trial that falls stops early, so falls make trials cheaper."
+        "trials/core-min: paired trials (half open loop, half compensated) per CPU minute of one core; a "
+        "sample: one\ncontrol period of the walk (the physics at 1 kHz inside it); closed/open: the issue "
+        "aims for at most 1.5.\nA trial that falls stops early, so falls make trials cheaper."
     )
 
 
