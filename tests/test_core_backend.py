@@ -362,3 +362,20 @@ def test_the_installed_core_ships_its_type_stubs(tmp_path: Path) -> None:
     assert re.search(r"\bobject\b", installed) is None
     for name in set(jacomp_core.__all__) & set(dir(jacomp_core._core)):
         assert re.search(rf"^(class {name}\b|def {name}\(|{name}: )", installed, re.MULTILINE), name
+
+
+def test_the_cores_corrections_are_copies() -> None:
+    """Each correction owns its arrays: a later step, or writing to one of them, changes no other."""
+    scara = jc.load_robot("scara4")
+    compensator = jc.Compensator(scara, [jc.FrameTask(scara, "foot", axes="xy")], backend="core")
+    q, v = scara.q0.copy(), np.zeros(scara.nv)
+    first = compensator.step(q_t=q, v_t=v, q_a=q + 0.1, v_a=v)
+    kept = [np.array(x) for x in first[:5]]
+    second = compensator.step(q_t=q, v_t=v, q_a=q + 0.2, v_a=v)
+    for before, now, later in zip(kept, first[:5], second[:5]):
+        np.testing.assert_array_equal(now, before)
+        assert not np.shares_memory(now, later)
+    assert not np.array_equal(first.dq, second.dq)
+    first.dq[:] = 1e3
+    np.testing.assert_array_equal(compensator.dq, second.dq)
+    assert first.q_d.shape == first.dq.shape == (scara.n_joints,) and first.x_err.shape == (2,)
