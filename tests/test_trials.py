@@ -111,6 +111,7 @@ CONFIG_ERRORS = [  # (in the campaign above, replace, by, and the message says)
     ("trials = 2", "trials = 2.5", "trials: expected a whole number"),
     ('feedback = "zmp"', 'feedback = "zmp"\nbackend = "cpp"', "unknown value 'cpp'; valid: python, core"),
     ('kind = "open_loop"', 'kind = "open_loop"\nbackend = "core"', "controllers[0].backend: unknown key"),
+    ('feedback = "zmp"', 'feedback = "zmp"\nestimator = "imu"', "unknown value 'imu'; valid: plan, force"),
 ]
 
 
@@ -132,6 +133,12 @@ def test_config_reads_every_part(tmp_path):
     assert all(level.mass_scale == campaign.levels[0].mass_scale for level in campaign.levels)
     assert campaign.margins.disturbance == "push" and campaign.margins.errors.push.delta_v is None
     assert campaign.margins.level(0.5).push.delta_v.value == 0.5
+
+
+def test_config_estimator_of_a_compensated_controller(tmp_path):
+    assert parse(CAMPAIGN, tmp_path).controllers[1].estimator == "plan"
+    force = parse(CAMPAIGN.replace('feedback = "zmp"', 'feedback = "zmp"\nestimator = "force"'), tmp_path)
+    assert force.controllers[1].estimator == "force"
 
 
 def test_config_backend_of_a_compensated_controller(tmp_path, monkeypatch):

@@ -10,9 +10,9 @@ import pytest
 
 import jacomp as jc
 from jacomp.cli import main
-from jacomp.sim import JointPD, ModelErrors, MujocoPlant, Slope
+from jacomp.sim import JointPD, ModelErrors, MujocoPlant, Push, Slope
 from jacomp.sim.playback import play
-from jacomp.sim.sensors import SensorModel, Sensors
+from jacomp.sim.sensors import Measurement, SensorModel, Sensors
 from jacomp.trajectory.files import write_trajectory
 from jacomp.trajectory.footsteps import GaitParameters
 from jacomp.trajectory.gait import generate_gait
@@ -21,12 +21,13 @@ from jacomp.walking import (
     FeedbackGains,
     GainWarning,
     GroundTruth,
+    StateEstimator,
     StepAdjustment,
     WalkingCompensator,
     WalkPlan,
     capture_adjustment,
 )
-from jacomp.walking.applications import run_application
+from jacomp.walking.applications import PUSH_GAIT, PUSH_STEP, run_application
 from jacomp.walking.safety import gain_onset
 
 WALKS = {
@@ -484,3 +485,54 @@ def test_stepping_from_the_description_and_its_overrides(walks, tmp_path):
     path.write_text(text.replace("[walking]", "[walking]\nstepping = 1"))
     with pytest.raises(jc.RobotModelError, match=r"\[walking\] stepping must be true or false"):
         jc.load_robot(path)
+
+
+@pytest.mark.parametrize("source", ["plan", "force"])
+def test_the_estimators_stance_sole_is_the_plans_or_the_loaded_one(source):
+    """Odometry holds the stance sole at rest: the plan's left, or with stance="force" the right
+    once the F/T sensors say it bears the robot; a bent left knee then moves the other sole."""
+    robot = jc.load_robot("biped17")
+    estimator = StateEstimator(robot, stance=source)
+    estimator.reset(robot.q0, 0)
+    weight = 9.81 * sum(i.mass for i in robot.model.inertias)
+    wrenches = np.zeros((2, 6))
+    wrenches[1, 2] = weight  # all on the right sole
+    joints = robot.joints(robot.q0)
+    imu = np.array([*robot.q0[3:6], robot.q0[6]])
+    zero = np.zeros(robot.n_joints)
+    before = estimator.update(Measurement(0.0, joints, zero, imu, np.zeros(3), np.zeros(3), wrenches), 0)
+    bent = joints.copy()
+    bent[robot.joint_names.index("left_knee")] += 0.2
+    after = estimator.update(Measurement(0.0, bent, zero, imu, np.zeros(3), np.zeros(3), wrenches), 0)
+    held, moved = (0, 1) if source == "plan" else (1, 0)
+    np.testing.assert_allclose(after.soles[held].translation, before.soles[held].translation, atol=1e-12)
+    assert np.linalg.norm(after.soles[moved].translation - before.soles[moved].translation) > 0.01
+    with pytest.raises(jc.InvalidParameter, match="plan, force"):
+        StateEstimator(robot, stance="feet")
+
+
+@pytest.mark.slow
+def test_odometry_from_the_loaded_sole_follows_a_pushed_talos():
+    """Pushed toward its stance foot with wide steps allowed, Talos lands a foot before the plan
+    says: odometry from the plan's stance sole runs away, from the loaded sole it does not."""
+    robot = jc.load_robot("talos")
+    trajectory = generate_gait(robot, PUSH_GAIT).trajectory
+    plan = WalkPlan.of(trajectory)
+    middle = plan.single_support_midpoints()[PUSH_STEP - 1]
+    toward = 1.0 if plan.support[middle] == 0 else -1.0  # +y is toward a left stance foot
+    mass = sum(i.mass for i in robot.model.inertias)
+    push = Push.from_velocity(time=middle * plan.T, delta_v=(0.0, 0.4 * toward, 0.0), mass=mass)
+    errors = {}
+    for source in ("plan", "force"):
+        plant = MujocoPlant(robot, errors=ModelErrors(pushes=(push,)))
+        walker = WalkingCompensator(
+            robot,
+            trajectory,
+            stepping=StepAdjustment(outward=0.25, lateral_gain=1.0),
+            estimator=StateEstimator(robot, stance=source),
+        )
+        log = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker).log
+        upright = slice(0, len(log) - 250)  # up to 1 s before the end (the fall, if any)
+        errors[source] = np.abs(log.walk.base_est - log.base)[upright, :2].max()
+    assert errors["plan"] > 0.08  # m
+    assert errors["force"] < 0.03

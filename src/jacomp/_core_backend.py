@@ -187,7 +187,8 @@ class CoreBackend:
             self._raise(status, inputs)
         out = self._out.copy()  # one copy; the correction's arrays are views of it
         condition, v_c_norm, scale = out[-3:].tolist()
-        return self._correction(*(out[s] for s in self._slices), condition, v_c_norm, scale)
+        q_d, v_d, dq, v_c, x_err = (out[part] for part in self._slices)
+        return self._correction(q_d, v_d, dq, v_c, x_err, condition, v_c_norm, scale)
 
     def _send(self) -> None:
         """Targets and constraint velocities to the core. The tasks write them in place (their

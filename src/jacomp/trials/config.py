@@ -19,6 +19,7 @@ from ..models import Robot, builtin_robots
 from ..trajectory.database import open_database
 from ..trajectory.footsteps import GaitParameters
 from ..walking import FEEDBACKS, Feedback, FeedbackGains, StepAdjustment
+from ..walking.estimator import STANCES, Stance
 from ._toml import Table
 from .levels import DISTURBANCES, ERROR_KEYS, ErrorLevel, parse_errors
 from .margins import DEFAULT_ITERATIONS, Margins
@@ -66,6 +67,8 @@ class Controller:
     the robot description's ``[walking] stepping``)."""
     backend: Backend | None = None
     """Where the compensator's step runs (`jacomp.Compensator`); None for open loop."""
+    estimator: Stance = "plan"
+    """Where the state estimator takes its stance sole from (`jacomp.walking.StateEstimator`)."""
 
     def feedback_gains(self, robot: Robot) -> FeedbackGains:
         """The compensator's gains on ``robot``: its description's, then the campaign's."""
@@ -203,7 +206,7 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
         table.check_keys(
             ("name", "kind")
             if kind == "open_loop"
-            else ("name", "kind", "feedback", "gains", "stepping", "backend")
+            else ("name", "kind", "feedback", "gains", "stepping", "backend", "estimator")
         )
         name = table.text("name")
         if any(c.name == name for c in controllers):
@@ -212,6 +215,7 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
         stepping: StepAdjustment | bool | None = None
         gains: tuple[tuple[str, float], ...] = ()
         backend: Backend | None = None
+        estimator: Stance = "plan"
         if kind == "compensated":
             stepping = _stepping(table)
             feedback = table.text("feedback", default=None, choices=FEEDBACKS)
@@ -220,7 +224,8 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
             if chosen is not None and gains_table is not None:  # validated with the class's defaults,
                 gains = tuple((key, getattr(chosen, key)) for key in gains_table.data)  # over the robot's
             backend = _backend(table)
-        controllers.append(Controller(name, kind, feedback, gains, stepping, backend))
+            estimator = table.text("estimator", default="plan", choices=STANCES)
+        controllers.append(Controller(name, kind, feedback, gains, stepping, backend, estimator))
     return tuple(controllers)
 
 

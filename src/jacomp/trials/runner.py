@@ -19,7 +19,7 @@ from ..sim.sensors import Sensors
 from ..trajectory.database import open_database
 from ..trajectory.files import Trajectory, read_trajectory
 from ..trajectory.gait import generate_gait
-from ..walking import WalkingCompensator, WalkPlan
+from ..walking import StateEstimator, WalkingCompensator, WalkPlan
 from ._toml import is_number
 from .config import Campaign, Walk
 from .distributions import Choice, Fixed
@@ -85,6 +85,7 @@ def run_trial(campaign: Campaign, task: TrialTask) -> TrialRecord:
             gains=controller.feedback_gains(setup.robot),
             stepping=controller.stepping,
             backend=controller.backend,
+            estimator=StateEstimator(setup.robot, stance=controller.estimator),
         )
         sensors = Sensors(plant, T=setup.trajectory.T, model=draw.sensors, seed=draw.noise_seed)
     try:

@@ -6,25 +6,51 @@ placed so that the kinematics (encoders) put that sole there. The base velocity 
 the same assumption (the stance sole does not move) with the gyroscope's angular velocity.
 The ZMP is the centre of pressure of the soles' F/T wrenches (Kajita et al., "Introduction to
 Humanoid Robotics", Sec. 3.3).
+
+Which sole is the stance sole: the plan's (``stance="plan"``, the default), or the one the F/T
+sensors say bears the robot (``stance="force"``): the other sole takes over when it carries more
+than `LOADED_SHARE` of the measured normal force. The plan's is right while the robot walks as
+planned; after a push or a step moved by the step adjustment a foot lands before or after its
+plan, and odometry from a sole that is in the air runs away (measured on Talos pushed 0.4 m/s
+toward its stance foot: the estimated DCM 22 cm ahead of the true one with the plan's stance,
+within 3 cm with the loaded sole's; docs/walking.md).
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Literal, NamedTuple, get_args
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from ..errors import InvalidParameter
 from ..models.robot import FLOATING_BASE_NQ, FLOATING_BASE_NV, Robot
 from ..sim.plant import MujocoPlant
 from ..sim.sensors import Measurement
 from ..trajectory.footsteps import SIDES
 
-__all__ = ["CONTACT_FORCE_RATIO", "GroundTruth", "RobotState", "StateEstimator"]
+__all__ = [
+    "CONTACT_FORCE_RATIO",
+    "LOADED_SHARE",
+    "STANCES",
+    "GroundTruth",
+    "RobotState",
+    "Stance",
+    "StateEstimator",
+]
 
 CONTACT_FORCE_RATIO = 0.05
 """A sole whose normal force exceeds this fraction of the robot's weight counts in the ZMP."""
+
+LOADED_SHARE = 0.7
+"""With ``stance="force"``, the other sole becomes the stance sole when it bears more than this
+share of the soles' measured normal force (hysteresis: in double support the stance sole stays
+until the weight has moved)."""
+
+Stance = Literal["plan", "force"]
+"""Where `StateEstimator` takes its stance sole from: the plan's support, or the F/T sensors."""
+STANCES: tuple[Stance, ...] = get_args(Stance)
 
 
 class RobotState(NamedTuple):
@@ -55,8 +81,12 @@ class _Kinematics(NamedTuple):
 class StateEstimator:
     """Base pose and velocity from leg odometry and the IMU; ZMP from the ankle F/T sensors."""
 
-    def __init__(self, robot: Robot) -> None:
+    def __init__(self, robot: Robot, *, stance: Stance = "plan") -> None:
+        if stance not in STANCES:
+            raise InvalidParameter(f"stance must be one of {', '.join(STANCES)}, got {stance!r}")
         self.robot = robot
+        self.stance = stance
+        """Where the stance sole comes from: ``"plan"`` or ``"force"`` (see the module)."""
         self._data = robot.model.createData()
         self._sole_ids = tuple(robot.frame_id(robot.frame(f"{s}_sole")) for s in SIDES)
         self._weight = float(sum(i.mass for i in robot.model.inertias) * -robot.model.gravity.linear[2])
@@ -73,8 +103,11 @@ class StateEstimator:
         self._anchor = self._data.oMf[self._sole_ids[stance]].translation.copy()
 
     def update(self, m: Measurement, stance: int) -> RobotState:
-        """The state for measurement ``m`` with sole ``stance`` (0 left, 1 right) holding the robot."""
+        """The state for measurement ``m`` when the plan's stance sole is ``stance`` (0 left, 1
+        right): the one held at rest, or with ``stance="force"`` the loaded one."""
         robot, model, data = self.robot, self.robot.model, self._data
+        if self.stance == "force":
+            stance = self._loaded(m.wrenches, self._stance)
         if stance != self._stance:  # the new stance sole stays where the estimate has it now
             pin.framesForwardKinematics(model, data, self._q)
             self._anchor = data.oMf[self._sole_ids[stance]].translation.copy()
@@ -100,6 +133,15 @@ class StateEstimator:
         com = data.com[0] + shift
         zmp, normal = self._zmp(m.wrenches, soles)
         return RobotState(q.copy(), v.copy(), com, data.Jcom @ v, soles, zmp, normal)
+
+    def _loaded(self, wrenches: NDArray[np.float64], stance: int) -> int:
+        """The stance sole by the soles' normal forces (2, 6 wrenches): ``stance`` until the other
+        bears more than `LOADED_SHARE` of them (and the robot stands on the ground at all)."""
+        normal = np.maximum(wrenches[:, 2], 0.0)
+        total = float(normal.sum())
+        if total > CONTACT_FORCE_RATIO * self._weight and normal[1 - stance] > LOADED_SHARE * total:
+            return 1 - stance
+        return stance
 
     def _kinematics(self, q: NDArray[np.float64], v: NDArray[np.float64]) -> _Kinematics:
         model, data = self.robot.model, self._data
