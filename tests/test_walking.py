@@ -322,6 +322,8 @@ def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
             "python",  # the reference path through the CLI; the other walks run on the default
             "--slope",
             "2",
+            "--stance-from",
+            "force",
             "--summary",
             str(summary),
             "--log",
@@ -357,6 +359,9 @@ def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
     assert "--backend: invalid choice: 'fortran' (choose from 'python', 'core')" in capsys.readouterr().err
     assert main(["play", "biped17", str(walk), "--compensate", "com", "--learning-rate", "2"]) == 2
     assert "--learning-rate: 2 is outside its valid range [0, 1]" in capsys.readouterr().err
+    argv = ["play", "biped17", str(walk), "--compensate", "com", "--ground-truth", "--stance-from", "force"]
+    assert main(argv) == 2
+    assert "--stance-from is for the sensors' estimator; --ground-truth has none" in capsys.readouterr().err
 
 
 @pytest.mark.slow

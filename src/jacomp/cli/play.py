@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, cast
 
 from ..atomic import staged_files
-from ..errors import InvalidGain, TrajectoryFormatError
+from ..errors import InvalidGain, InvalidParameter, TrajectoryFormatError
 from ._common import DEFAULT_OUT, FRACTION, Progress, _Commands, _number, _zmp_summary
 from ._files import _outputs
 
@@ -117,7 +117,7 @@ def _walker(
     """The walking compensator of ``jacomp play --compensate``, or None."""
     if args.compensate is None:
         return None
-    from ..walking import FeedbackGains, GroundTruth, WalkingCompensator
+    from ..walking import FeedbackGains, GroundTruth, StateEstimator, WalkingCompensator
 
     overrides = {
         name: getattr(args, name)
@@ -133,7 +133,11 @@ def _walker(
         )
         if getattr(args, name) is not None
     }
-    estimator = GroundTruth(robot, plant) if args.ground_truth else None
+    if args.ground_truth and args.stance_from != "plan":
+        raise InvalidParameter("--stance-from is for the sensors' estimator; --ground-truth has none")
+    estimator: StateEstimator = (
+        GroundTruth(robot, plant) if args.ground_truth else StateEstimator(robot, stance=args.stance_from)
+    )
     gains = FeedbackGains.for_robot(robot, **overrides)
     T = trajectory.T  # the walker's period
     if gains.gain_p * T >= 2:  # forward Euler of Δẋ = Γ_P Δx: |1 - Γ_P T| < 1
@@ -278,6 +282,14 @@ def _parser_play(sub: _Commands) -> None:
         "--ground-truth",
         action="store_true",
         help="feed the simulator's state instead of the sensors (diagnosis)",
+    )
+    from ..walking.estimator import STANCES
+
+    play.add_argument(
+        "--stance-from",
+        choices=STANCES,
+        default="plan",
+        help="the estimator's stance sole: the plan's (default) or the one the F/T sensors say is loaded",
     )
     from ..compensator import BACKENDS
 
