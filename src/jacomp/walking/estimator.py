@@ -12,8 +12,8 @@ sensors say bears the robot (``stance="force"``): the other sole takes over when
 than `LOADED_SHARE` of the measured normal force. The plan's is right while the robot walks as
 planned; after a push or a step moved by the step adjustment a foot lands before or after its
 plan, and odometry from a sole that is in the air runs away (measured on Talos pushed 0.4 m/s
-toward its stance foot: the estimated DCM 22 cm ahead of the true one with the plan's stance,
-within 3 cm with the loaded sole's; docs/walking.md).
+toward its stance foot, wide steps allowed: the estimated base 13 cm from the true one with the
+plan's stance sole, within 3 cm with the loaded sole's; docs/walking.md).
 """
 
 from __future__ import annotations
