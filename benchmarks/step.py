@@ -141,8 +141,11 @@ def main() -> None:
         if jacomp_core is not None:
             core = make("core")
             core.step(q_t=q_t, v_t=v_t, q_a=q_a, v_a=v_a)
+            # the C++ runs bracket the one from Python: a shared machine's speed drifts over minutes
+            before = cpp_step_us(robot, lines, q_t, q_a, args.runs // 2)
             times["core (Py)"] = median_us(lambda: core.step(q_t=q_t, v_t=v_t, q_a=q_a, v_a=v_a), args.runs)  # noqa: B023
-            times["C++"], times["floor"] = cpp_step_us(robot, lines, q_t, q_a, args.runs)
+            after = cpp_step_us(robot, lines, q_t, q_a, args.runs // 2)
+            times["C++"], times["floor"] = ((a + b) / 2 for a, b in zip(before, after))
             if bar_key == "talos CoM":
                 talos_floor = times["floor"]
         rows.append((name, bar_key, comp.stack.m, times, kinematics))
