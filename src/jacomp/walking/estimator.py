@@ -51,6 +51,7 @@ until the weight has moved)."""
 Stance = Literal["plan", "force"]
 """Where `StateEstimator` takes its stance sole from: the plan's support, or the F/T sensors."""
 STANCES: tuple[Stance, ...] = get_args(Stance)
+"""Every `Stance`."""
 
 
 class RobotState(NamedTuple):
