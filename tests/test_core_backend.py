@@ -307,6 +307,7 @@ BAD_INPUTS = {  # robot, (input, index, value) or a callable on the inputs
     "zero base quaternion": ("biped17", lambda q: q.__setitem__(slice(3, 7), 0.0)),
     "unnormalised base quaternion": ("biped17", lambda q: q.__setitem__(slice(3, 7), [0.0, 0.0, 0.0, 2.0])),
     "a quaternion beyond the tolerance": ("biped17", lambda q: q.__setitem__(6, 1.0 + 2e-3)),
+    "strings for v_t": ("scara4", {"v_t": ["a"] * 4}),
 }
 
 
@@ -316,7 +317,10 @@ def test_both_backends_refuse_the_same_inputs_alike(case: str) -> None:
     the same class, the same message, Δq and the captured targets unchanged."""
     robot_name, change = BAD_INPUTS[case]
     robot = _robot(robot_name)
-    if callable(change):
+    if isinstance(change, dict):  # whole inputs replaced
+        inputs = _bad(robot, "q_a", 0, robot.q0[0])
+        inputs.update(change)
+    elif callable(change):
         inputs = _bad(robot, "q_a", 0, robot.q0[0])
         change(inputs["q_a"])
     else:

@@ -208,7 +208,10 @@ class CoreBackend:
         for name, value in zip(_INPUT_NAMES, inputs):
             if np.iscomplexobj(value):
                 raise NonFiniteValue(f"{name}: complex values are not configurations or velocities")
-        q_t, v_t, q_a, v_a = (np.asarray(x, dtype=np.float64) for x in inputs)
+        try:
+            q_t, v_t, q_a, v_a = (np.asarray(x, dtype=np.float64) for x in inputs)
+        except (TypeError, ValueError):  # strings, objects: named as the Python path names them
+            compensator._raise_not_numbers(*inputs)
         if (q_t.shape, v_t.shape, q_a.shape, v_a.shape) != compensator._input_shapes:
             compensator._raise_shape_mismatch(q_t, v_t, q_a, v_a)
         contiguous = np.ascontiguousarray  # after the shape test: it makes 0-d arrays 1-d
