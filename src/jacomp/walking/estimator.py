@@ -107,8 +107,9 @@ class StateEstimator:
         """The state for measurement ``m`` when the plan's stance sole is ``stance`` (0 left, 1
         right): the one held at rest, or with ``stance="force"`` the loaded one."""
         robot, model, data = self.robot, self.robot.model, self._data
+        normal = np.maximum(m.wrenches[:, 2], 0.0)  # the soles' normal forces, N
         if self.stance == "force":
-            stance = self._loaded(m.wrenches, self._stance)
+            stance = self._loaded(normal)
         if stance != self._stance:  # the new stance sole stays where the estimate has it now
             pin.framesForwardKinematics(model, data, self._q)
             self._anchor = data.oMf[self._sole_ids[stance]].translation.copy()
@@ -132,14 +133,13 @@ class StateEstimator:
         v[:3] = jacobian[:, :3].T @ (-jacobian[:, 3:] @ v[3:])
         soles = tuple(pin.SE3(p.rotation.copy(), p.translation + shift) for p in placements)
         com = data.com[0] + shift
-        zmp, normal = self._zmp(m.wrenches, soles)
+        zmp = self._zmp(m.wrenches, normal, soles)
         return RobotState(q.copy(), v.copy(), com, data.Jcom @ v, soles, zmp, normal)
 
-    def _loaded(self, wrenches: NDArray[np.float64], stance: int) -> int:
-        """The stance sole by the soles' normal forces (2, 6 wrenches): ``stance`` until the other
+    def _loaded(self, normal: NDArray[np.float64]) -> int:
+        """The stance sole by the soles' normal forces (2,), N: the current one until the other
         bears more than `LOADED_SHARE` of them (and the robot stands on the ground at all)."""
-        normal = np.maximum(wrenches[:, 2], 0.0)
-        total = float(normal.sum())
+        stance, total = self._stance, float(normal.sum())
         if total > CONTACT_FORCE_RATIO * self._weight and normal[1 - stance] > LOADED_SHARE * total:
             return 1 - stance
         return stance
@@ -152,19 +152,18 @@ class StateEstimator:
         return _Kinematics(data.com[0].copy(), data.vcom[0].copy(), soles)
 
     def _zmp(
-        self, wrenches: NDArray[np.float64], soles: tuple[pin.SE3, pin.SE3]
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Centre of pressure of the sole wrenches (2, 6) in their sole frames, world (2,)."""
+        self, wrenches: NDArray[np.float64], normal: NDArray[np.float64], soles: tuple[pin.SE3, pin.SE3]
+    ) -> NDArray[np.float64]:
+        """Centre of pressure of the sole wrenches (2, 6) in their sole frames, with their normal
+        forces (2,), world (2,)."""
         moment, total = np.zeros(2), 0.0
-        normal = np.maximum(wrenches[:, 2], 0.0)
         for wrench, placement, force in zip(wrenches, soles, normal):
             if force < CONTACT_FORCE_RATIO * self._weight:
                 continue
             local = np.array([-wrench[4] / force, wrench[3] / force, 0.0])  # CoP in the sole frame
             moment += force * placement.act(local)[:2]
             total += force
-        zmp = moment / total if total > 0 else np.full(2, np.nan)
-        return zmp, normal
+        return moment / total if total > 0 else np.full(2, np.nan)
 
 
 class GroundTruth(StateEstimator):
