@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import numbers
 import sys
+from typing import TypeGuard
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -56,9 +57,15 @@ def real(value: object, name: str) -> float:
     return float(value)
 
 
+def is_float_array(value: object, shape: tuple[int, ...] | None = None) -> TypeGuard[NDArray[np.float64]]:
+    """Whether ``value`` already is a float64 ndarray (of ``shape`` when given): the hot paths'
+    test before their cheaper checks."""
+    return type(value) is np.ndarray and value.dtype == np.float64 and (shape is None or value.shape == shape)
+
+
 def as_array(value: ArrayLike, name: str, what: str) -> NDArray[np.float64]:
     """``value`` as a new float array; strings and complex values refused, naming ``name``."""
-    if type(value) is np.ndarray and value.dtype == np.float64:  # the common case, checked first
+    if is_float_array(value):  # the common case, checked first
         return value.copy()
     if np.iscomplexobj(value):
         raise ShapeMismatch(f"{name}: expected {what}, got complex values")

@@ -19,6 +19,7 @@ from ._validation import (
     MAX_PERIOD,
     as_vector,
     check_finite,
+    is_float_array,
     non_negative,
     positive,
 )
@@ -195,7 +196,7 @@ class Compensator:
         if self._core is not None:
             return self._core.step(q_t, v_t, q_a, v_a)
         for name, value in zip(_INPUT_NAMES, (q_t, v_t, q_a, v_a)):
-            if not (type(value) is np.ndarray and value.dtype == np.float64) and np.iscomplexobj(value):
+            if not is_float_array(value) and np.iscomplexobj(value):
                 raise NonFiniteValue(f"{name}: complex values are not configurations or velocities")
         try:
             qt, vt = np.asarray(q_t, dtype=np.float64), np.asarray(v_t, dtype=np.float64)

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import blas, lapack
 
-from ._validation import MAX_K, non_negative, positive
+from ._validation import MAX_K, is_float_array, non_negative, positive
 from .errors import JacompError, NonFiniteValue, ShapeMismatch, SingularJacobian
 
 __all__ = [
@@ -109,7 +109,7 @@ def _check_rhs(jacobian: NDArray[np.float64], rhs: ArrayLike) -> NDArray[np.floa
     """The right-hand side as a finite vector (m,): checked in one comparison and one dot
     product when it already is one (the compensator's hot path)."""
     m = jacobian.shape[0] if getattr(jacobian, "ndim", 0) == 2 else -1
-    if type(rhs) is np.ndarray and rhs.dtype == np.float64 and rhs.shape == (m,):
+    if is_float_array(rhs, (m,)):
         if math.isfinite(rhs.dot(rhs)):
             return rhs
     if np.iscomplexobj(rhs):

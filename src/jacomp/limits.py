@@ -21,7 +21,7 @@ from typing import Literal, NamedTuple, get_args
 import numpy as np
 from numpy.typing import NDArray
 
-from ._validation import as_vector
+from ._validation import as_vector, is_float_array
 from .errors import InvalidParameter, JointLimitExceeded
 from .models.robot import Robot
 
@@ -178,7 +178,7 @@ class JointLimits:
         """``value`` itself when it is a finite float vector (n,) (the compensator's hot path),
         else a checked copy: `ShapeMismatch` or `NonFiniteValue` naming ``name``."""
         n = len(self.joint_names)
-        if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,):
+        if is_float_array(value, (n,)):
             with np.errstate(over="ignore", invalid="ignore"):
                 if math.isfinite(value.dot(value)) or np.isfinite(value).all():
                     return value
