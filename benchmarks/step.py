@@ -111,8 +111,9 @@ def cpp_step_us(
             text=True,
             check=True,
         ).stdout
-    figures = dict(line.split()[:2] for line in output.splitlines() if line.endswith(tuple("0123456789")))
-    return float(figures["step_us"]), float(figures["floor_us"])
+    lines = (line.split() for line in output.splitlines())
+    figures = {key: float(value) for key, value, *_ in lines if key.endswith("_us")}  # step_us, floor_us
+    return figures["step_us"], figures["floor_us"]
 
 
 def main() -> None:

@@ -118,7 +118,7 @@ namespace
 
   std::vector<int> floor_rows(const std::string & linear, const std::string & angular)
   {
-    std::vector<int> rows = parse_axes(linear == "-" ? "" : linear, true);
+    std::vector<int> rows = parse_axes(linear, true);
     for (const int r : parse_axes(angular, true))
       rows.push_back(3 + r);
     return rows;
@@ -195,8 +195,9 @@ int main(int argc, char ** argv)
       else if ((key == "frame" || key == "constraint") && line >> name >> axes)
       {
         line >> angular;
-        blocks.push_back({static_cast<int>(model.getFrameId(name)), floor_rows(axes, angular)});
-        auto task = std::make_shared<FrameTask>(model, name, axes == "-" ? "" : axes, angular);
+        const std::string linear = axes == "-" ? "" : axes; // "-": no position rows
+        blocks.push_back({static_cast<int>(model.getFrameId(name)), floor_rows(linear, angular)});
+        auto task = std::make_shared<FrameTask>(model, name, linear, angular);
         if (key == "frame")
           tasks.push_back(task);
         else
