@@ -12,7 +12,7 @@ _CODES = {signal.SIGINT: (130, "interrupted"), signal.SIGTERM: (143, "terminated
 
 
 def _quit(signum: int, frame: object) -> None:
-    code, what = _CODES[signum]
+    code, what = _CODES[signal.Signals(signum)]
     os.write(2, f"\njacomp: {what} while starting; nothing was written\n".encode())
     os._exit(code)  # nothing is open yet: no file to leave whole
 

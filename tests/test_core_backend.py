@@ -118,7 +118,7 @@ def _pair(robot: jc.Robot, name: str, variant: str) -> tuple[jc.Compensator, jc.
 
 def _run(comp: jc.Compensator, robot: jc.Robot, seed: int, *, switch: bool) -> list[jc.Correction]:
     """A loop of 25 samples: noisy measurements, a target set midway, a support switch there and
-    back (``switch``), a reset."""
+    back (``switch``), a reset, the stack read before it (on the core, a read recomputes it)."""
     rng = np.random.default_rng(seed)
     q_t = robot.joints(robot.q0)
     n = robot.n_joints
@@ -140,6 +140,7 @@ def _run(comp: jc.Compensator, robot: jc.Robot, seed: int, *, switch: bool) -> l
         if k in (15, 17) and switch:
             comp.set_support(robot.frame("right_sole" if k == 15 else "left_sole"))
         if k == 20:
+            assert comp.stack.targets_ready  # a read of the stack before a reset does not change it
             comp.reset(dq=comp.dq * 0.5)
         corrections.append(comp.step(q_t=q_t, v_t=v_t, q_a=q_a, v_a=v_a))
     return corrections
@@ -168,6 +169,11 @@ def test_backends_agree(robot_name: str, variant: str) -> None:
             assert b.v_c_norm == pytest.approx(np.linalg.norm(b.v_c), rel=1e-14, abs=1e-300), where
             assert b.condition == pytest.approx(a.condition, rel=CONDITION_TOLERANCE), f"{where}: condition"
         np.testing.assert_allclose(core.dq, python.dq, rtol=0, atol=TOLERANCE)
+        for field in ("J", "rhs", "x_err"):  # the stack after a core step: that of its q_a, v_a
+            np.testing.assert_allclose(
+                getattr(core.stack, field), getattr(python.stack, field), rtol=0, atol=TOLERANCE
+            )
+        np.testing.assert_allclose(core.state.q, python.state.q, rtol=0, atol=TOLERANCE)
         np.testing.assert_allclose(core.singular_values(), python.singular_values(), rtol=0, atol=1e-10)
         assert core.tasks[0].target == pytest.approx(python.tasks[0].target, abs=TOLERANCE)
 
@@ -244,6 +250,10 @@ def test_core_refuses_what_it_cannot_compute() -> None:
 
     with pytest.raises(jc.InvalidParameter, match="no equivalent"):
         jc.Compensator(robot, [jc.FrameTask(robot, "foot", axes="xy")], inverse=Custom(), backend="core")
+    # by default, the core where it computes the problem and the reference where it does not
+    task = jc.FrameTask(robot, "foot", axes="xy")
+    assert jc.Compensator(robot, [task]).backend == "core"
+    assert jc.Compensator(robot, [task], inverse=Custom()).backend == "python"
     with pytest.raises(jc.InvalidParameter, match="backend must be"):
         jc.Compensator(robot, [jc.FrameTask(robot, "foot", axes="xy")], backend="fortran")
 

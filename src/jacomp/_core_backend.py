@@ -4,9 +4,10 @@
 of the problem and hands each step to the core: the same equations in C++ (docs/core.md), with
 no allocation in the step. What stays in Python: the first step's target capture (the stack's
 own kinematics, so that `Task.target` reads as on the Python path), and the error messages,
-built from the core's status by the Python path's own checks. Targets and constraint velocities
-are sent to the core at every sample; joint limits and limiter gains are read once, at
-construction.
+built from the core's status by the Python path's own checks, and the stack's J, rhs, x_err and
+state, which the Python stack computes at the last step's q_a, q̇_a when they are read. Targets and
+constraint velocities are sent to the core at every sample; joint limits and limiter gains are
+read once, at construction.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ if TYPE_CHECKING:  # the core is imported when a compensator asks for it: it may
     import jacomp_core
 
     from .compensator import Compensator, Correction
+    from .stack import TaskStack
 
 _AXES = "xyz"
 _INPUT_NAMES = ("q_t", "v_t", "q_a", "v_a")
@@ -60,7 +62,7 @@ class CoreBackend:
         self._core_module = core  # mypy keeps the module's own types on the attribute
         self._ok = core.Status.OK
         self._compensator = compensator
-        robot, stack = compensator.robot, compensator.stack
+        robot, stack = compensator.robot, compensator._stack
         self._model = core.model_from_pinocchio(robot.model)  # the core keeps a reference to it
         self._tasks = [(task, self._task(task)) for task in stack.tasks]
         self._constraints = [(c, core.Constraint(self._task(c.task))) for c in stack.constraints]
@@ -102,6 +104,10 @@ class CoreBackend:
         n, m = robot.n_joints, stack.m_t
         self._out = np.empty(4 * n + m + 3)  # the core writes each correction here (step_into)
         self._slices = [slice(i * n, (i + 1) * n) for i in range(4)] + [slice(4 * n, 4 * n + m)]
+        # the measured state of the last step, at which `refresh` brings the Python stack
+        self._measured = np.zeros(robot.nq + robot.nv)
+        self._q_a, self._v_a = self._measured[: robot.nq], self._measured[robot.nq :]
+        self._stale = False
 
     def _task(self, task: Task) -> jacomp_core.Task:
         rows = [int(r) for r in task.rows]
@@ -154,6 +160,13 @@ class CoreBackend:
     def J(self) -> NDArray[np.float64]:
         return self.core.J
 
+    def refresh(self, stack: TaskStack) -> None:
+        """Bring the Python stack to the last step's measured state, if a step ran since (and
+        its targets were not released since: they are captured at the next step's state)."""
+        if self._stale and stack.targets_ready:
+            self._stale = False
+            stack.update(self._q_a, self._v_a)
+
     def reset(self, dq: NDArray[np.float64]) -> None:
         self.core.reset(dq)
 
@@ -163,7 +176,7 @@ class CoreBackend:
     def step(self, q_t: ArrayLike, v_t: ArrayLike, q_a: ArrayLike, v_a: ArrayLike) -> Correction:
         """One sample on the core; the same result, and the same errors, as the Python path."""
         compensator = self._compensator
-        stack = compensator.stack
+        stack = compensator._stack
         capturing = not stack.targets_ready
         inputs: Inputs = (q_t, v_t, q_a, v_a)
         if capturing:  # the stack's own kinematics capture the targets, as on the Python path
@@ -185,6 +198,8 @@ class CoreBackend:
             if capturing:  # nothing may stay changed: targets captured by this call are released
                 stack.release_targets()
             self._raise(status, inputs)
+        self._q_a[...], self._v_a[...] = inputs[2], inputs[3]
+        self._stale = True
         out = self._out.copy()  # one copy; the correction's arrays are views of it
         condition, v_c_norm, scale = out[-3:].tolist()
         q_d, v_d, dq, v_c, x_err = (out[part] for part in self._slices)

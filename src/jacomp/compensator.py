@@ -51,9 +51,8 @@ BACKENDS: tuple[Backend, ...] = get_args(Backend)
 
 @functools.cache
 def default_backend() -> Backend:
-    """The backend of the simulation loop and the trials: ``"core"`` where the ``jacomp_core``
-    module is installed (the same results to 1e-12, faster), else ``"python"``. `Compensator`
-    itself defaults to the reference, ``"python"``."""
+    """The default backend: ``"core"`` where the ``jacomp_core`` module is installed (the same
+    results to 1e-12, faster), else ``"python"``."""
     try:
         importlib.import_module("jacomp_core")
     except ImportError:
@@ -99,8 +98,13 @@ class Compensator:
     ``limits`` (default: `jacomp.limits.JointLimits` of the robot, policy ``"scale"``) keeps
     every command q_d, q̇_d within the URDF's position and velocity limits. Inputs are checked
     before any state changes; NaN or Inf in any input or result raises `NonFiniteValue` and
-    leaves Δq unchanged. ``backend="core"`` runs the step in the C++ core (same results to
-    1e-12, same errors; see `jacomp._core_backend` for what it reads when).
+    leaves Δq unchanged.
+
+    ``backend="core"`` runs the step in the C++ core (same results to 1e-12, same errors; see
+    `jacomp._core_backend` for what it reads when), ``"python"`` in this module, the reference.
+    The default, None, is `default_backend` where the core computes every part of the problem
+    (`FrameTask`, `ComTask`, the built-in inverses, `JointLimits`) and the reference otherwise;
+    ``backend`` says which runs.
     """
 
     def __init__(
@@ -115,14 +119,14 @@ class Compensator:
         limiter: LyapunovLimiter | None = None,
         posture_gain: float = 0.0,
         limits: JointLimits | None = None,
-        backend: Backend = "python",
+        backend: Backend | None = None,
     ) -> None:
         self.T = positive(T, "T (sample period, s)", high=MAX_PERIOD)
         self.posture_gain = non_negative(posture_gain, "posture_gain (1/s)", high=MAX_GAIN_D)
         self.limits = JointLimits(robot) if limits is None else limits
         self.limits.check_robot(robot)
         self.robot = robot
-        self.stack = TaskStack(robot, tasks, constraints, support=support)
+        self._stack = TaskStack(robot, tasks, constraints, support=support)
         self.inverse: Inverse = SRInverse() if inverse is None else inverse
         if limiter is not None:
             limiter.check(robot.n_joints)
@@ -136,16 +140,31 @@ class Compensator:
         self._input_buffers = tuple(self._inputs[a:b] for a, b in itertools.pairwise(bounds))
         self._q_t, self._v_t, self._q_a, self._v_a = self._input_buffers
         self._input_shapes = tuple(x.shape for x in self._input_buffers)
-        if backend not in BACKENDS:
+        if backend is not None and backend not in BACKENDS:
             choices = ", ".join(map(repr, BACKENDS))
-            raise InvalidParameter(f"backend must be one of {choices}, got {backend!r}")
-        self.backend = backend
-        self._core = None if backend == "python" else CoreBackend(self)
+            raise InvalidParameter(f"backend must be one of {choices} or None, got {backend!r}")
+        self._core: CoreBackend | None = None
+        if backend == "core" or (backend is None and default_backend() == "core"):
+            try:
+                self._core = CoreBackend(self)
+            except InvalidParameter:  # a part the core does not compute: the reference runs it
+                if backend == "core":
+                    raise
+        self.backend: Backend = "python" if self._core is None else "core"
+        """Where the step runs: ``"python"`` or ``"core"``."""
+
+    @property
+    def stack(self) -> TaskStack:
+        """The task stack: its J, rhs, x_err and state are those of the last step's q_a, q̇_a (after
+        a step on the core, the Python stack computes them when read, equal to 1e-12)."""
+        if self._core is not None:
+            self._core.refresh(self._stack)
+        return self._stack
 
     @property
     def labels(self) -> tuple[str, ...]:
         """Names of the task rows, e.g. ``("foot_x", "foot_y")``."""
-        return self.stack.labels
+        return self._stack.labels
 
     @property
     def state(self) -> RobotState:
@@ -155,12 +174,12 @@ class Compensator:
     @property
     def tasks(self) -> tuple[Task, ...]:
         """The tasks x_c of the stack, in the order of their rows."""
-        return self.stack.tasks
+        return self._stack.tasks
 
     @property
     def constraints(self) -> tuple[Constraint, ...]:
         """The constraints J_c q̇ = c of the stack, after the tasks' rows."""
-        return self.stack.constraints
+        return self._stack.constraints
 
     @property
     def dq(self) -> NDArray[np.float64]:
@@ -170,7 +189,7 @@ class Compensator:
     @property
     def support(self) -> str | None:
         """The support frame held by the ground (floating base), or None for a fixed base."""
-        return self.stack.support
+        return self._stack.support
 
     def set_support(self, frame: str) -> None:
         """Switch the support frame (floating base), e.g. at a change of stance foot."""
@@ -188,7 +207,7 @@ class Compensator:
 
     def singular_values(self) -> NDArray[np.float64]:
         """Singular values of the stacked joint-space J at the last step, decreasing (m,)."""
-        jacobian = self.stack.J if self._core is None else self._core.J
+        jacobian = self._stack.J if self._core is None else self._core.J
         return np.linalg.svd(jacobian, compute_uv=False).astype(np.float64, copy=False)
 
     def step(self, *, q_t: ArrayLike, v_t: ArrayLike, q_a: ArrayLike, v_a: ArrayLike) -> Correction:
@@ -211,7 +230,7 @@ class Compensator:
         if self.robot.floating_base:
             self._check_quaternion()
         self.limits._check_reference(self._q_t)  # the inputs are finite: checked above
-        stack = self.stack
+        stack = self._stack
         capturing = not stack.targets_ready
         try:
             q_d, v_d, dq, v_c, solution, scale = self._correction()
@@ -233,7 +252,7 @@ class Compensator:
 
     def _correction(self) -> tuple:
         """q_d, v_d, Δq, q̇_c, the inverse's solution and the limiter's scale, from the inputs."""
-        stack = self.stack
+        stack = self._stack
         stack.update(self._q_a, self._v_a)
         solution, v_c = self._solve(stack.J)
         limits = self.limits
@@ -256,7 +275,7 @@ class Compensator:
 
     def _solve(self, jacobian: NDArray[np.float64], frozen: NDArray[np.bool_] | None = None) -> tuple:
         """The inverse's solution for the stack's rhs and q̇_c with the posture task (eq. 2/16)."""
-        rhs = self.stack.rhs
+        rhs = self._stack.rhs
         if not self.posture_gain:
             solution = self.inverse.solve(jacobian, rhs)
             return solution, solution.v

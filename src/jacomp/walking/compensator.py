@@ -23,7 +23,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import non_negative
-from ..compensator import Backend, Compensator, Correction, default_backend
+from ..compensator import Backend, Compensator, Correction
 from ..errors import RobotModelError
 from ..inverses import Inverse, SRInverse
 from ..models.robot import Robot
@@ -105,8 +105,8 @@ class WalkingCompensator:
     ``stepping`` (a `StepAdjustment`, True for the default one, False for none, None for the
     description's ``[walking] stepping``) moves the landing point of each swing toward where the
     measured DCM says the robot must land (`jacomp.walking.stepping`).
-    ``backend`` runs the two compensators' step in Python or the C++ core (`jacomp.Compensator`;
-    default `jacomp.compensator.default_backend`).
+    ``backend`` runs the two compensators' step in Python or the C++ core (`jacomp.Compensator`
+    and its default).
 
     After a step that raises (a non-finite input, a joint limit with policy ``"raise"``), the
     command of that sample was not given but the estimator and the laws have taken the sample in:
@@ -174,7 +174,7 @@ class WalkingCompensator:
                     inverse=inverse,
                     support=self._soles[stance],
                     posture_gain=self.gains.posture_gain,
-                    backend=default_backend() if backend is None else backend,
+                    backend=backend,
                 )
             )
         self._stance = int(self.plan.support[0])
