@@ -35,10 +35,10 @@ namespace
 
   using Output = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 
-  /// One step; on success its correction written into ``out``, a float64 vector of 4 n + m_t + 3
-  /// (q_d, v_d, dq, v_c, x_err, then condition, v_c_norm, scale): one call per sample from
-  /// Python, whose arrays are views of one copy of ``out`` (a NumPy export per array costs more
-  /// than the step).
+  /// One step; on success its correction written into ``out``, a float64 vector of
+  /// 4 n + m_t + nq + nv + 3 (q_d, v_d, dq, v_c, x_err, the q_a and v_a it was computed at, then
+  /// condition, v_c_norm, scale): one call per sample from Python, whose arrays are views of one
+  /// copy of ``out`` (a NumPy export per array costs more than the step).
   Status step_into(
     Compensator & compensator, const Vector & q_t, const Vector & v_t, const Vector & q_a, const Vector & v_a,
     Output out)
@@ -47,11 +47,11 @@ namespace
     if (status != Status::OK)
       return status;
     const Correction & c = compensator.correction();
-    const Eigen::Index n = c.q_d.size(), m = c.x_err.size();
-    if (static_cast<Eigen::Index>(out.shape(0)) != 4 * n + m + 3)
+    const Eigen::Index size = 4 * c.q_d.size() + c.x_err.size() + q_a.size() + v_a.size() + 3;
+    if (static_cast<Eigen::Index>(out.shape(0)) != size)
       return Status::INVALID_ARGUMENT;
-    Eigen::Map<Eigen::VectorXd> o(out.data(), 4 * n + m + 3);
-    o << c.q_d, c.v_d, c.dq, c.v_c, c.x_err, c.condition, c.v_c_norm, c.scale;
+    Eigen::Map<Eigen::VectorXd> o(out.data(), size);
+    o << c.q_d, c.v_d, c.dq, c.v_c, c.x_err, q_a, v_a, c.condition, c.v_c_norm, c.scale;
     return Status::OK;
   }
 } // namespace

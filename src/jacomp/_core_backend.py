@@ -12,6 +12,7 @@ read once, at construction.
 
 from __future__ import annotations
 
+import itertools
 from typing import TYPE_CHECKING, Literal, NoReturn
 
 import numpy as np
@@ -101,13 +102,13 @@ class CoreBackend:
             else:
                 self._targets.append((task, core_task))
         self._translation = np.zeros(3)
-        n, m = robot.n_joints, stack.m_t
-        self._out = np.empty(4 * n + m + 3)  # the core writes each correction here (step_into)
-        self._slices = [slice(i * n, (i + 1) * n) for i in range(4)] + [slice(4 * n, 4 * n + m)]
-        # the measured state of the last step, at which `refresh` brings the Python stack
-        self._measured = np.zeros(robot.nq + robot.nv)
-        self._q_a, self._v_a = self._measured[: robot.nq], self._measured[robot.nq :]
-        self._stale = False
+        # the core writes each correction here (step_into): q_d, v_d, Δq, q̇_c, x_err, q_a, v_a and
+        # the three scalars
+        n = robot.n_joints
+        bounds = np.cumsum([0, n, n, n, n, stack.m_t, robot.nq, robot.nv])
+        self._out = np.empty(int(bounds[-1]) + 3)
+        self._slices = tuple(slice(int(a), int(b)) for a, b in itertools.pairwise(bounds))
+        self._last: NDArray[np.float64] | None = None  # the copy of out of the last step, until read
 
     def _task(self, task: Task) -> jacomp_core.Task:
         rows = [int(r) for r in task.rows]
@@ -163,9 +164,9 @@ class CoreBackend:
     def refresh(self, stack: TaskStack) -> None:
         """Bring the Python stack to the last step's measured state, if a step ran since (and
         its targets were not released since: they are captured at the next step's state)."""
-        if self._stale and stack.targets_ready:
-            self._stale = False
-            stack.update(self._q_a, self._v_a)
+        last, self._last = self._last, None
+        if last is not None and stack.targets_ready:
+            stack.update(last[self._slices[5]], last[self._slices[6]])
 
     def reset(self, dq: NDArray[np.float64]) -> None:
         self.core.reset(dq)
@@ -198,12 +199,10 @@ class CoreBackend:
             if capturing:  # nothing may stay changed: targets captured by this call are released
                 stack.release_targets()
             self._raise(status, inputs)
-        self._q_a[...], self._v_a[...] = inputs[2], inputs[3]
-        self._stale = True
-        out = self._out.copy()  # one copy; the correction's arrays are views of it
+        self._last = out = self._out.copy()  # one copy; the correction's arrays are views of it
         condition, v_c_norm, scale = out[-3:].tolist()
-        q_d, v_d, dq, v_c, x_err = (out[part] for part in self._slices)
-        return self._correction(q_d, v_d, dq, v_c, x_err, condition, v_c_norm, scale)
+        q_d, v_d, dq, v_c, x_err = self._slices[:5]
+        return self._correction(out[q_d], out[v_d], out[dq], out[v_c], out[x_err], condition, v_c_norm, scale)
 
     def _send(self) -> None:
         """Targets and constraint velocities to the core. The tasks write them in place (their
