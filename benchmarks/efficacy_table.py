@@ -72,9 +72,9 @@ def margins_table(summary: dict) -> str:
     reference = campaign.get("reference", "open-loop") if isinstance(campaign, dict) else "open-loop"
     base = controllers.get(reference, {}).get("median")
     low, high = margins["range"]
+    search = margins.get("search", f"bisection on [{low:g}, {high:g}] ({margins['iterations']} halvings)")
     rows = [
-        f"margins: {margins['disturbance']} ({margins['unit']}) by bisection on [{low:g}, {high:g}], "
-        f"{margins['iterations']} halvings",
+        f"margins: {margins['disturbance']} ({margins['unit']}) by {search}",
         "",
         "| controller | seeds | median margin | median ratio to open loop | verdict |",
         "|---|---|---|---|---|",

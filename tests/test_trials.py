@@ -5,6 +5,7 @@ import json
 import math
 import re
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -25,7 +26,7 @@ from jacomp.trials import (
     wilson_interval,
 )
 from jacomp.trials.execution import Progress
-from jacomp.trials.margins import bisect
+from jacomp.trials.margins import bisect, sweep
 from jacomp.trials.progress import ProgressLine
 from jacomp.trials.runner import draw_task, prepare
 
@@ -235,10 +236,36 @@ def test_bisection_replays_its_outcomes(tmp_path):
     assert bisect(margins, [True, False]) == (0.5, None)
     assert bisect(margins, [True, False, False]) == (0.75, None)
     assert bisect(margins, [True, False, False, True]) == (None, 0.5)
-    from dataclasses import replace
-
     narrow = replace(margins, low=0.25)
     assert bisect(narrow, [True, True]) == (None, 0.0)  # fell at the bottom too: survived nothing
+
+
+def test_a_sweep_stops_at_the_first_fall(tmp_path):
+    """A sweep up the grid: the margin is the size before the first fall, even where a larger
+    size is survived (a bisection, which tries the top first, would report that)."""
+    text = CAMPAIGN.replace("iterations = 1", 'search = "sweep"\nstep = 0.25')
+    margins = parse(text, tmp_path).margins
+    assert margins.grid == (0.0, 0.25, 0.5, 0.75, 1.0) and margins.evaluations == 5
+    assert sweep(margins, []) == (0.0, None)  # from the bottom of the range
+    assert sweep(margins, [True]) == (None, 0.0)  # fell at the bottom: survived nothing
+    assert sweep(margins, [False, False]) == (0.5, None)
+    assert sweep(margins, [False, False, True]) == (None, 0.25)
+    assert sweep(margins, [False] * 5) == (None, 1.0)
+    assert margins.advance([False, True]) == (None, 0.0)
+    # a robot that falls at 0.5 and survives 1.0: the bisection's margin is 1.0, the sweep's 0.25
+    outcome = {0.0: False, 0.25: False, 0.5: True, 0.75: False, 1.0: False}
+    for search, expected in (("sweep", 0.25), ("bisection", 1.0)):
+        chosen = replace(margins, search=search, iterations=2)
+        falls: list[bool] = []
+        while (state := chosen.advance(falls)).next_size is not None:
+            falls.append(outcome[state.next_size])
+        assert state.margin == expected, search
+    default_step = parse(CAMPAIGN.replace("iterations = 1", 'search = "sweep"\niterations = 2'), tmp_path)
+    assert default_step.margins.grid == (0.0, 0.25, 0.5, 0.75, 1.0)  # the bisection's resolution
+    with pytest.raises(jc.ConfigError, match="the step of search"):
+        parse(CAMPAIGN.replace("iterations = 1", "step = 0.25"), tmp_path)
+    with pytest.raises(jc.ConfigError, match="bisection, sweep"):
+        parse(CAMPAIGN.replace("iterations = 1", 'search = "golden"'), tmp_path)
 
 
 # -- results, resume, execution --------------------------------------------------------------

@@ -22,7 +22,7 @@ from ..walking import FEEDBACKS, Feedback, FeedbackGains, StepAdjustment
 from ..walking.estimator import STANCES, Stance
 from ._toml import Table
 from .levels import DISTURBANCES, ERROR_KEYS, ErrorLevel, parse_errors
-from .margins import DEFAULT_ITERATIONS, Margins
+from .margins import DEFAULT_ITERATIONS, SEARCHES, Margins
 
 __all__ = [
     "CONTROLLER_KINDS",
@@ -284,11 +284,15 @@ def _margins(top: Table, common: ErrorLevel) -> Margins | None:
     table = top.table("margins")
     if table is None:
         return None
-    table.check_keys(("disturbance", "range", "seeds", "iterations", "errors"))
+    table.check_keys(("disturbance", "range", "seeds", "search", "iterations", "step", "errors"))
     disturbance = table.text("disturbance", choices=DISTURBANCES)
     low, high = table.numbers("range", 2)
     if not 0.0 <= low < high:
         raise table.error("range", f"expected [low, high] with 0 <= low < high, got {[low, high]}")
+    search = table.text("search", default="bisection", choices=SEARCHES)
+    step = table.number("step", above=0.0) if "step" in table else None
+    if step is not None and search != "sweep":
+        raise table.error("step", 'the step of search = "sweep"; a bisection halves its bracket')
     errors = table.table("errors") or Table({}, path=table.path, key=table.where("errors"))
     errors.check_keys(ERROR_KEYS)
     return Margins(
@@ -298,4 +302,6 @@ def _margins(top: Table, common: ErrorLevel) -> Margins | None:
         seeds=table.integer("seeds", minimum=1),
         iterations=table.integer("iterations", default=DEFAULT_ITERATIONS, minimum=1),
         errors=parse_errors(errors, name="margins", open_size=disturbance).merged_over(common),
+        search=search,
+        step=step,
     )

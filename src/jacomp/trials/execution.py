@@ -1,6 +1,6 @@
 """Running a campaign's trials, in this process or on a Dask cluster, and keeping every result.
 
-`execute` submits what the results file lacks (the trials, then each margin bisection one step
+`execute` submits what the results file lacks (the trials, then each margin search one step
 at a time), appends each record as it arrives and reports progress. The executors differ only
 in where `jacomp.trials.runner.run_trial` runs: `SerialExecutor` here, `DaskExecutor` on the
 workers of a `distributed.LocalCluster` (one single-threaded worker process per core) or of
@@ -20,7 +20,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 from .config import Campaign
-from .margins import Margins, bisect
+from .margins import Margins
 from .results import RecordKey, ResultsFile, TrialRecord, TrialTask
 from .runner import run_trial
 
@@ -46,11 +46,11 @@ class Progress(NamedTuple):
 
     done: int
     total: int
-    """Trials to run in all (margin bisections count their most steps until they end)."""
+    """Trials to run in all (margin searches count their most steps until they end)."""
     falls: Mapping[str, tuple[int, int]]
     """Per controller: (falls, trials) over the levels' trials so far (empty without levels)."""
     margins: Mapping[str, tuple[int, int]] = MappingProxyType({})
-    """Per controller: (bisections finished, seeds) of the margins (empty without margins)."""
+    """Per controller: (searches finished, seeds) of the margins (empty without margins)."""
 
 
 class Executor(Protocol):
@@ -82,7 +82,7 @@ def trial_tasks(campaign: Campaign) -> list[TrialTask]:
 def margin_falls(
     campaign: Campaign, records: Mapping[RecordKey, TrialRecord]
 ) -> dict[tuple[int, str], list[bool]]:
-    """Outcomes of each margin bisection so far, ``[(seed, controller)]`` → falls in step order."""
+    """Outcomes of each margin search so far, ``[(seed, controller)]`` → falls in step order."""
     if campaign.margins is None:
         return {}
     chains: dict[tuple[int, str], list[bool]] = {
@@ -95,14 +95,14 @@ def margin_falls(
 
 
 def _margin_task(margins: Margins, seed: int, controller: str, falls: list[bool]) -> TrialTask | None:
-    size = bisect(margins, falls).next_size
+    size = margins.advance(falls).next_size
     if size is None:
         return None
     return TrialTask("margin", margins.disturbance, seed, controller, len(falls), size)
 
 
 def pending_tasks(campaign: Campaign, records: Mapping[RecordKey, TrialRecord]) -> list[TrialTask]:
-    """What can run now: the missing trials and the next step of every unfinished bisection."""
+    """What can run now: the missing trials and the next step of every unfinished margin search."""
     tasks = [t for t in trial_tasks(campaign) if t.key not in records]
     if campaign.margins is not None:
         for (seed, controller), falls in margin_falls(campaign, records).items():
@@ -127,7 +127,7 @@ class _Tally:
             self._count(record)
 
     def _chain(self, seed: int, controller: str, falls: list[bool]) -> None:
-        if self.margins is not None and bisect(self.margins, falls).next_size is None:
+        if self.margins is not None and self.margins.advance(falls).next_size is None:
             self.margin_budget[(seed, controller)] = len(falls)
             self.finished.add((seed, controller))
 

@@ -59,7 +59,7 @@ def plot_survival(summary: CampaignSummary, path: Path) -> Path:
     ax.legend(fontsize=8)
     ax.set_title(
         f"{summary.campaign.name}: survival against {margins.disturbance} size ({margins.seeds} seeds, "
-        f"bisection)",
+        f"{margins.search})",
         fontsize=10,
     )
     return save_figure(fig, path)

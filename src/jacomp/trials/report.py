@@ -160,8 +160,8 @@ def write_report(
         parts += [
             "<h2>Robustness margins</h2>",
             f"<p>The largest {m.disturbance} ({html.escape(UNITS[m.disturbance])}) each controller "
-            f"survives, by bisection on [{m.low:g}, {m.high:g}] ({m.iterations} halvings after the two "
-            f"ends) for each of {m.seeds} seeds; the ratio is per seed, to "
+            f"survives, by {html.escape(m.describe())} for each of {m.seeds} seeds; the ratio is per "
+            f"seed, to "
             f"{html.escape(reference or '—')}.</p>",
             _html_table(["controller", "seeds", "median margin", "median ratio"], _margin_rows(summary)),
             *(_img(f) for f in figures if f.stem == "margins_survival"),

@@ -35,7 +35,7 @@ class TrialTask(NamedTuple):
     """Trial index within the level (for a margin, the seed index)."""
     controller: str
     iteration: int = -1
-    """Bisection step of a margin (-1 for a trial)."""
+    """Step of a margin's search (-1 for a trial)."""
     size: float | None = None
     """Disturbance size tried by a margin step."""
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 from .config import Campaign
 from .execution import margin_falls
-from .margins import UNITS, MarginSummary, bisect, summarise_margins
+from .margins import UNITS, MarginSummary, summarise_margins
 from .results import RecordKey, TrialRecord
 from .statistics import SIGNIFICANCE, ArmSummary, summarise_arm
 
@@ -49,6 +49,7 @@ class CampaignSummary:
                 "unit": UNITS[m.disturbance],
                 "range": [m.low, m.high],
                 "iterations": m.iterations,
+                "search": m.describe(),
                 "seeds": m.seeds,
                 "controllers": {name: _clean(s._asdict()) for name, s in self.margins.items()},
             }
@@ -75,7 +76,7 @@ def summarise(campaign: Campaign, records: Mapping[RecordKey, TrialRecord]) -> C
     if campaign.margins is not None:
         results: dict[str, dict[int, float]] = {c.name: {} for c in campaign.controllers}
         for (seed, controller), falls in margin_falls(campaign, records).items():
-            margin = bisect(campaign.margins, falls).margin
+            margin = campaign.margins.advance(falls).margin
             if margin is not None:
                 results[controller][seed] = margin
         margins = summarise_margins(results, reference=reference)
