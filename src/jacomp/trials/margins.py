@@ -75,7 +75,8 @@ class Margins:
     def grid(self) -> tuple[float, ...]:
         """The sizes a sweep tries, in order: low, low + step, ... up to high."""
         count = math.floor((self.high - self.low) / self.sweep_step + 1e-9)
-        return tuple(self.low + i * self.sweep_step for i in range(count + 1))
+        # rounded, so that 0.1 + 2 * 0.1 is the 0.3 a reader wrote (12 digits: far below any step)
+        return tuple(round(self.low + i * self.sweep_step, 12) for i in range(count + 1))
 
     @property
     def evaluations(self) -> int:
