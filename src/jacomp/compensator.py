@@ -156,7 +156,8 @@ class Compensator:
     @property
     def stack(self) -> TaskStack:
         """The task stack: its J, rhs, x_err and state are those of the last step's q_a, q̇_a (after
-        a step on the core, the Python stack computes them when read, equal to 1e-12)."""
+        a step on the core, the Python stack computes them when first read, with the targets of
+        that moment: equal to the core's to 1e-12 unless a target was set since)."""
         if self._core is not None:
             self._core.refresh(self._stack)
         return self._stack
