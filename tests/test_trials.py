@@ -268,6 +268,28 @@ def test_a_sweep_stops_at_the_first_fall(tmp_path):
         parse(CAMPAIGN.replace("iterations = 1", 'search = "golden"'), tmp_path)
 
 
+@pytest.mark.slow
+def test_a_sweep_campaign_runs_up_the_grid_to_the_first_fall(tmp_path):
+    """A margins-only campaign that sweeps: each chain of a seed and controller tries the grid in
+    order and stops at its first fall, and the summary's margin is the size before it."""
+    text = CAMPAIGN[: CAMPAIGN.index("[[levels]]")] + CAMPAIGN[CAMPAIGN.index("[margins]") :]
+    path = tmp_path / "sweep.toml"
+    path.write_text(text.replace("iterations = 1", 'search = "sweep"\nstep = 0.5'))
+    run = run_campaign(path, tmp_path / "out", serial=True)
+    lines = [json.loads(line) for line in sorted_lines(tmp_path / "out")]
+    assert {line["kind"] for line in lines} == {"margin"}
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())["margins"]
+    assert summary["search"].startswith("a sweep up [0, 1] in steps of 0.5")
+    for controller in ("open-loop", "zmp"):
+        chain = sorted((ln for ln in lines if ln["controller"] == controller), key=lambda ln: ln["iteration"])
+        sizes, falls = [ln["size"] for ln in chain], [ln["summary"]["fell"] for ln in chain]
+        assert sizes == [0.0, 0.5, 1.0][: len(sizes)]  # up the grid, from the bottom
+        assert not any(falls[:-1]) and (falls[-1] or len(sizes) == 3)  # stops at the first fall
+        expected = 0.0 if falls[0] else sizes[-2] if falls[-1] else 1.0
+        assert summary["controllers"][controller]["margins"] == [expected]
+    assert run.summary.margins["zmp"].margins == tuple(summary["controllers"]["zmp"]["margins"])
+
+
 # -- results, resume, execution --------------------------------------------------------------
 
 
