@@ -23,6 +23,7 @@ from jacomp.walking import (
     GroundTruth,
     StateEstimator,
     StepAdjustment,
+    SwingOffset,
     WalkingCompensator,
     WalkPlan,
     capture_adjustment,
@@ -446,6 +447,31 @@ def test_step_adjustment_bounds():
     assert -0.09 + near[1] <= -(0.075 + 0.01) + 1e-12
     with pytest.raises(jc.InvalidParameter, match="freeze"):
         StepAdjustment(freeze=1.0)
+    with pytest.raises(jc.InvalidParameter, match="lateral_horizon"):
+        StepAdjustment(lateral_horizon=1.5)
+    with pytest.raises(jc.InvalidParameter, match="lateral_speed"):
+        StepAdjustment(lateral_speed=0.0)
+
+
+def test_the_swing_offset_moves_no_faster_than_its_speed_on_each_axis():
+    T, speed = 0.004, (1.0, 0.25)
+    for target, rate in (([1.0, 0.0], [1.0, 0.0]), ([0.0, 1.0], [0.0, 0.25])):
+        offset = SwingOffset()
+        offset.lift_off()
+        value, velocity = offset.update(progress=0.5, target=np.array(target), T=T, speed=speed)
+        np.testing.assert_allclose(velocity, rate, atol=1e-12)
+        np.testing.assert_allclose(value, np.array(rate) * T, atol=1e-15)
+    # a diagonal jump: inside the ellipse of the two speeds, along the jump's direction
+    offset = SwingOffset()
+    offset.lift_off()
+    _, velocity = offset.update(progress=0.5, target=np.array([1.0, 1.0]), T=T, speed=speed)
+    assert math.isclose((velocity[0] / speed[0]) ** 2 + (velocity[1] / speed[1]) ** 2, 1.0)
+    assert math.isclose(velocity[0], velocity[1])
+    # no limit: the quintic's value at τ = 0.5 in one sample
+    offset = SwingOffset()
+    offset.lift_off()
+    value, _ = offset.update(progress=0.5, target=np.array([1.0, 1.0]), T=T)
+    np.testing.assert_allclose(value, 0.5)
 
 
 @pytest.mark.slow
@@ -488,7 +514,22 @@ def test_stepping_from_the_description_and_its_overrides(walks, tmp_path):
     with pytest.raises(jc.InvalidParameter, match="StepAdjustment, True, False or None"):
         WalkingCompensator(robot, trajectory, stepping="yes")
     path.write_text(text.replace("[walking]", "[walking]\nstepping = 1"))
-    with pytest.raises(jc.RobotModelError, match=r"\[walking\] stepping must be true or false"):
+    with pytest.raises(jc.RobotModelError, match=r"\[walking\] stepping must be true, false or a table"):
+        jc.load_robot(path)
+    # a table of StepAdjustment fields: the robot's own bounds, checked when a walker is built
+    path.write_text(text.replace("[walking]", "[walking]\nstepping = {forward = 0.12, horizon = 0.5}"))
+    tuned = WalkingCompensator(jc.load_robot(path), trajectory).stepping
+    assert tuned == StepAdjustment(forward=0.12, horizon=0.5)
+    assert WalkingCompensator(jc.load_robot(path), trajectory, stepping=True).stepping == tuned
+    for table, message in (
+        ("{forwards = 0.1}", r"unknown \[walking.stepping\] field forwards; valid: gain, lateral_gain"),
+        ("{horizon = 2.0}", r"\[walking.stepping\]: step adjustment horizon must be in \[0, 1\]"),
+    ):
+        path.write_text(text.replace("[walking]", f"[walking]\nstepping = {table}"))
+        with pytest.raises(jc.RobotModelError, match=message):
+            WalkingCompensator(jc.load_robot(path), trajectory)
+    path.write_text(text.replace("[walking]", '[walking]\nstepping = {forward = "far"}'))
+    with pytest.raises(jc.RobotModelError, match=r"\[walking\] stepping.forward must be a finite number"):
         jc.load_robot(path)
 
 

@@ -31,7 +31,8 @@ A description is a small TOML file::
 
     [walking]                 # optional: walking-compensation defaults (jacomp.walking)
     feedback = "com"          # the feedback law
-    stepping = false          # step adjustment from the DCM (jacomp.walking.stepping)
+    stepping = false          # step adjustment from the DCM (jacomp.walking.stepping), or a
+                              # table of its StepAdjustment fields: {forward = 0.2, ...}
     learning_rate = 0.3       # any field of jacomp.walking.FeedbackGains
     safe_learning_rate = 1.0  # a measured safe limit, safe_<gain> (jacomp.walking.safety)
 
@@ -258,25 +259,34 @@ def _control(control: dict | None, path: Path) -> ControlDefaults | None:
     return values
 
 
-def _walking(walking: dict, path: Path) -> dict[str, float | str | bool]:
-    """``[walking]``: ``feedback`` (a name), ``stepping`` (true or false) and numbers;
-    `jacomp.walking` checks the names."""
-    values: dict[str, float | str | bool] = {}
+def _walking(walking: dict, path: Path) -> dict[str, float | str | bool | dict[str, float]]:
+    """``[walking]``: ``feedback`` (a name), ``stepping`` (true, false or a table of numbers) and
+    numbers; `jacomp.walking` checks the names."""
+    values: dict[str, float | str | bool | dict[str, float]] = {}
     for key, value in walking.items():
         if key == "feedback":
             if not isinstance(value, str):
                 raise RobotModelError(f"{path}: [walking] feedback must be a law's name, got {value!r}")
             values[key] = value
             continue
-        if key == "stepping":
+        if key == "stepping" and isinstance(value, dict):
+            values[key] = {name: _walking_number(v, f"stepping.{name}", path) for name, v in value.items()}
+        elif key == "stepping":
             if not isinstance(value, bool):
-                raise RobotModelError(f"{path}: [walking] stepping must be true or false, got {value!r}")
+                raise RobotModelError(
+                    f"{path}: [walking] stepping must be true, false or a table of step adjustment "
+                    f"fields, got {value!r}"
+                )
             values[key] = value
-            continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise RobotModelError(f"{path}: [walking] {key} must be a finite number, got {value!r}")
-        values[key] = float(value)
+        else:
+            values[key] = _walking_number(value, key, path)
     return values
+
+
+def _walking_number(value: object, key: str, path: Path) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise RobotModelError(f"{path}: [walking] {key} must be a finite number, got {value!r}")
+    return float(value)
 
 
 def _sole_size(soles: dict | None, path: Path) -> tuple[float, float] | None:

@@ -77,7 +77,7 @@ class Robot:
     sole_size: tuple[float, float] | None = None
     """Length (along the sole frame's x) and width (y) of each foot sole rectangle, metres."""
     control: ControlDefaults | None = None
-    walking: Mapping[str, float | str | bool] = field(default_factory=dict)
+    walking: Mapping[str, float | str | bool | Mapping[str, float]] = field(default_factory=dict)
     """Walking-compensation defaults of the description (``[walking]``): the feedback law's name
     and gains, and the measured safe limits (see `jacomp.walking.safety`)."""
     joint_names: tuple[str, ...] = field(init=False)

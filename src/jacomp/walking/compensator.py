@@ -102,9 +102,9 @@ class WalkingCompensator:
     ``swing_outward`` (m) moves the swing leg outward (Sec. III): over the first step the other
     sole's target relative to the stance sole moves that far outward, and every later step lands
     that much wider than planned, so that a swing foot clears a stance foot it would strike.
-    ``stepping`` (a `StepAdjustment`, True for the default one, False for none, None for the
-    description's ``[walking] stepping``) moves the landing point of each swing toward where the
-    measured DCM says the robot must land (`jacomp.walking.stepping`).
+    ``stepping`` (a `StepAdjustment`, True for the robot's or the default one, False for none,
+    None for the description's ``[walking] stepping``) moves the landing point of each swing
+    toward where the measured DCM says the robot must land (`jacomp.walking.stepping`).
     ``backend`` runs the two compensators' step in Python or the C++ core (`jacomp.Compensator`
     and its default).
 
@@ -313,9 +313,19 @@ class WalkingCompensator:
         target = np.array([0.0, away * self.swing_outward])
         if single and self.stepping is not None and progress < 1.0 - self.stepping.freeze:
             local = _turn(dcm_error, -_heading(stance_sole))  # into the stance sole's frame
-            remaining = self._swing_remaining[k] * self.stepping.horizon
-            gains = np.array([self.stepping.gain, self.stepping.lateral_gain])
-            shift = gains * capture_adjustment(local, omega=self.plan.omega, remaining=remaining)
+            remaining = self._swing_remaining[k]
+            shift = np.array(
+                [
+                    self.stepping.gain
+                    * capture_adjustment(
+                        local[0], omega=self.plan.omega, remaining=remaining * self.stepping.horizon
+                    ),
+                    self.stepping.lateral_gain
+                    * capture_adjustment(
+                        local[1], omega=self.plan.omega, remaining=remaining * self.stepping.lateral_horizon
+                    ),
+                ]
+            )
             landing = self._planned_landing[k]
             target = target + self.stepping.bound(
                 shift, stance=stance, planned_landing=landing + target, sole_width=self._sole_width
@@ -323,7 +333,7 @@ class WalkingCompensator:
             self._stepping_target = target
         elif single and self.stepping is not None:
             target = self._stepping_target  # frozen over the end of the swing
-        speed = self.stepping.speed if self.stepping is not None else math.inf
+        speed = None if self.stepping is None else (self.stepping.speed, self.stepping.lateral_speed)
         return self._swing.update(
             progress=float(progress) if single else None, target=target, T=self.T, speed=speed
         )

@@ -56,7 +56,7 @@ import math
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal, NamedTuple, get_args
+from typing import Literal, NamedTuple, cast, get_args
 
 import numpy as np
 from numpy.typing import NDArray
@@ -132,10 +132,11 @@ class FeedbackGains:
         for key, value in robot.walking.items():
             if key in ("feedback", "stepping"):
                 continue
+            number = float(cast(float, value))  # the other [walking] values are numbers
             if key.startswith(SAFE_PREFIX) and key[len(SAFE_PREFIX) :] in names:
-                limits[key[len(SAFE_PREFIX) :]] = float(value)
+                limits[key[len(SAFE_PREFIX) :]] = number
             elif key in names:
-                values[key] = float(value)
+                values[key] = number
             else:
                 raise RobotModelError(
                     f"{robot.name}: unknown [walking] key {key!r}; valid: feedback, stepping, "
@@ -175,7 +176,7 @@ def warn_above_limits(robot: Robot, gains: FeedbackGains, limits: Mapping[str, f
     """`GainWarning` for each gain above the robot's measured safe limit."""
     if limits is None:
         limits = {
-            key[len(SAFE_PREFIX) :]: float(value)
+            key[len(SAFE_PREFIX) :]: float(cast(float, value))
             for key, value in robot.walking.items()
             if key.startswith(SAFE_PREFIX)
         }

@@ -23,13 +23,14 @@ onto the measured stance sole, shift with them).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import non_negative, positive
-from ..errors import InvalidParameter
+from ..errors import InvalidParameter, RobotModelError
 from ..models.robot import Robot
 
 __all__ = ["StepAdjustment", "SwingOffset", "capture_adjustment", "default_stepping", "resolve_stepping"]
@@ -54,8 +55,10 @@ class StepAdjustment:
     """The same sideways, where the stance foot's rolling absorbs part of a push before the
     swing foot lands."""
     horizon: float = 0.0
-    """Fraction of the time to touchdown over which the DCM error is predicted to grow (0: the
-    current capture point, 1: the linear inverted pendulum to touchdown)."""
+    """Fraction of the time to touchdown over which the DCM error is predicted to grow, forward
+    and backward (0: the current capture point, 1: the linear inverted pendulum to touchdown)."""
+    lateral_horizon: float = 0.0
+    """The same sideways."""
     dead_band: float = 0.01
     """|Δ| below this is no adjustment (and it is subtracted above it)."""
     forward: float = 0.08
@@ -69,8 +72,10 @@ class StepAdjustment:
     freeze: float = 0.1
     """The last fraction of the swing during which the landing point no longer changes."""
     speed: float = 0.5
-    """Fastest change of the swing sole's offset, m/s: a landing point that jumps is reached
-    along a path, not in one sample (which kicks the robot)."""
+    """Fastest change of the swing sole's offset forward and backward, m/s: a landing point that
+    jumps is reached along a path, not in one sample (which kicks the robot)."""
+    lateral_speed: float = 0.5
+    """The same sideways."""
     steady_time: float = 2.0
     """Time constant, s, of the steady part of the DCM disturbance, which is not stepped on (0:
     step on all of it): a slope's or an encoder offset's constant DCM offset would shift every
@@ -81,10 +86,12 @@ class StepAdjustment:
             non_negative(getattr(self, name), f"step adjustment {name} (m)")
         non_negative(self.steady_time, "step adjustment steady_time (s)")
         positive(self.speed, "step adjustment speed (m/s)")
+        positive(self.lateral_speed, "step adjustment lateral_speed (m/s)")
         non_negative(self.gain, "step adjustment gain")
         non_negative(self.lateral_gain, "step adjustment lateral_gain")
-        if not 0.0 <= self.horizon <= 1.0:
-            raise InvalidParameter(f"step adjustment horizon must be in [0, 1], got {self.horizon}")
+        for name in ("horizon", "lateral_horizon"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise InvalidParameter(f"step adjustment {name} must be in [0, 1], got {getattr(self, name)}")
         if not 0.0 <= self.freeze < 1.0:
             raise InvalidParameter(f"step adjustment freeze must be in [0, 1), got {self.freeze}")
 
@@ -140,10 +147,16 @@ class SwingOffset:
         self._lift = self.value.copy()
 
     def update(
-        self, *, progress: float | None, target: NDArray[np.float64], T: float, speed: float = math.inf
+        self,
+        *,
+        progress: float | None,
+        target: NDArray[np.float64],
+        T: float,
+        speed: tuple[float, float] | None = None,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The offset now and its rate (2,) each: along a quintic from lift-off to ``target`` over
-        a single support's ``progress`` τ in [0, 1), at most ``speed`` m/s; held in double support
+        a single support's ``progress`` τ in [0, 1), at most ``speed`` (forward, sideways) m/s
+        (the change held inside that ellipse; None: no limit); held in double support
         (``progress`` None)."""
         self._previous = self.value.copy()
         if progress is not None:
@@ -151,26 +164,41 @@ class SwingOffset:
             tau = min(max(progress, 0.0), 1.0)
             blend = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
             step = self._lift + blend * (self._target - self._lift) - self.value
-            norm = float(np.linalg.norm(step))
-            if norm > speed * T:
-                step *= speed * T / norm
+            if speed is not None:  # in units of the forward speed: the ellipse is a circle there
+                forward, sideways = speed
+                norm = float(np.linalg.norm(step * np.array([1.0, forward / sideways])))
+                if norm > forward * T:
+                    step *= forward * T / norm
             self.value = self.value + step
         return self.value.copy(), (self.value - self._previous) / T
 
 
 def default_stepping(robot: Robot) -> StepAdjustment | None:
-    """`StepAdjustment()` when the robot description's ``[walking] stepping`` is true (a bool,
-    checked when the description is read), else None."""
-    return StepAdjustment() if robot.walking.get("stepping", False) else None
+    """The robot description's ``[walking] stepping``: `StepAdjustment()` for true, None for
+    false or absent, and the `StepAdjustment` of a table's fields."""
+    value = robot.walking.get("stepping", False)
+    if not isinstance(value, Mapping):
+        return StepAdjustment() if value else None
+    names = [f.name for f in fields(StepAdjustment)]
+    unknown = sorted(set(value) - set(names))
+    if unknown:
+        raise RobotModelError(
+            f"{robot.name}: unknown [walking.stepping] field {', '.join(unknown)}; valid: {', '.join(names)}"
+        )
+    try:
+        return StepAdjustment(**value)
+    except InvalidParameter as error:
+        raise RobotModelError(f"{robot.name}: [walking.stepping]: {error}") from None
 
 
 def resolve_stepping(robot: Robot, stepping: StepAdjustment | bool | None) -> StepAdjustment | None:
     """The step adjustment to use: None the description's (`default_stepping`), False none,
-    True the default `StepAdjustment`, or the one given."""
+    True the description's table if it has one and the default `StepAdjustment` if not, or the
+    one given."""
     if stepping is None:
         return default_stepping(robot)
     if isinstance(stepping, bool):
-        return StepAdjustment() if stepping else None
+        return (default_stepping(robot) or StepAdjustment()) if stepping else None
     if not isinstance(stepping, StepAdjustment):
         raise InvalidParameter(
             f"stepping must be a jacomp.walking.StepAdjustment, True, False or None, got {stepping!r}"
