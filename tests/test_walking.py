@@ -500,10 +500,14 @@ def test_a_slope_is_not_stepped_on(walks):
 
 def test_stepping_from_the_description_and_its_overrides(walks, tmp_path):
     robot, trajectory = walks("biped17")
-    assert WalkingCompensator(robot, trajectory).stepping is None  # biped17 does not step
+    assert WalkingCompensator(robot, trajectory).stepping == StepAdjustment(gain=0.8)  # its own table
     source = jc.models.description._data_dir() / "biped17.toml"
     text = source.read_text().replace('urdf = "biped17.urdf"', f'urdf = "{source.parent / "biped17.urdf"}"')
+    text = text.replace("stepping = {gain = 0.8}\n", "")
     path = tmp_path / "biped.toml"
+    path.write_text(text)
+    robot = jc.load_robot(path)
+    assert WalkingCompensator(robot, trajectory).stepping is None  # no [walking] stepping: none
     path.write_text(text.replace("[walking]", "[walking]\nstepping = true"))
     stepper = jc.load_robot(path)
     assert WalkingCompensator(stepper, trajectory).stepping == StepAdjustment()
