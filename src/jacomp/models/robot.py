@@ -79,7 +79,8 @@ class Robot:
     control: ControlDefaults | None = None
     walking: Mapping[str, float | str | bool | Mapping[str, float]] = field(default_factory=dict)
     """Walking-compensation defaults of the description (``[walking]``): the feedback law's name
-    and gains, and the measured safe limits (see `jacomp.walking.safety`)."""
+    and gains, the step adjustment (a bool or a table of its fields, `jacomp.walking.stepping`),
+    and the measured safe limits (see `jacomp.walking.safety`)."""
     joint_names: tuple[str, ...] = field(init=False)
     idx_q: NDArray[np.intp] = field(init=False)
     idx_v: NDArray[np.intp] = field(init=False)
