@@ -60,6 +60,13 @@ def test_robots_lists_the_builtins(capsys):
     assert main(["robots"]) == 0
     out = capsys.readouterr().out
     assert "scara4" in out and "talos" in out and "left_sole_link" in out
+    lines = [line for line in out.splitlines() if "walking: " in line]
+    walking = {line.split()[0]: line.split("walking: ")[-1] for line in lines}
+    assert walking == {
+        "biped17": "com law, step adjustment (gain = 0.8)",
+        "talos": "zmp law, step adjustment",
+        "g1": "com law, no step adjustment",
+    }
 
 
 @pytest.mark.slow

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import fields
 
 from ..errors import JacompError
+from ..models.robot import Robot
 from ._common import _Commands
 
 
@@ -19,8 +21,29 @@ def _cmd_robots(args: argparse.Namespace) -> int:
             continue
         base = "floating base" if robot.floating_base else "fixed base"
         roles = ", ".join(f"{k}={v}" for k, v in robot.frames.items())
-        print(f"{name:<10} {robot.n_joints:>2} joints, {base}; frames: {roles}")
+        print(f"{name:<10} {robot.n_joints:>2} joints, {base}; frames: {roles}{_walking(robot)}")
     return 0
+
+
+def _walking(robot: Robot) -> str:
+    """The walking compensator's defaults of a biped (its law and step adjustment), or ""."""
+    if not robot.floating_base or robot.sole_size is None:
+        return ""
+    from ..walking import StepAdjustment, default_feedback
+    from ..walking.stepping import default_stepping
+
+    stepping = default_stepping(robot)
+    if stepping is None:
+        steps = "no step adjustment"
+    else:
+        default = StepAdjustment()
+        changed = [
+            f"{f.name} = {getattr(stepping, f.name):g}"
+            for f in fields(StepAdjustment)
+            if getattr(stepping, f.name) != getattr(default, f.name)
+        ]
+        steps = "step adjustment" + (f" ({', '.join(changed)})" if changed else "")
+    return f"; walking: {default_feedback(robot)} law, {steps}"
 
 
 def _parser_robots(sub: _Commands) -> None:
