@@ -268,8 +268,7 @@ def _walking(walking: dict, path: Path) -> dict[str, float | str | bool | dict[s
             if not isinstance(value, str):
                 raise RobotModelError(f"{path}: [walking] feedback must be a law's name, got {value!r}")
             values[key] = value
-            continue
-        if key == "stepping" and isinstance(value, dict):
+        elif key == "stepping" and isinstance(value, dict):
             values[key] = {name: _walking_number(v, f"stepping.{name}", path) for name, v in value.items()}
         elif key == "stepping":
             if not isinstance(value, bool):

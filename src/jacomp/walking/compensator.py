@@ -45,7 +45,7 @@ from .feedback import (
 )
 from .landing import LOADED_RATIO, LandingAttitude
 from .plan import WalkPlan
-from .stepping import StepAdjustment, SwingOffset, capture_adjustment, resolve_stepping
+from .stepping import StepAdjustment, SwingOffset, resolve_stepping
 
 __all__ = ["CONSTRAINT_GAIN", "WalkCorrection", "WalkingCompensator"]
 
@@ -313,19 +313,7 @@ class WalkingCompensator:
         target = np.array([0.0, away * self.swing_outward])
         if single and self.stepping is not None and progress < 1.0 - self.stepping.freeze:
             local = _turn(dcm_error, -_heading(stance_sole))  # into the stance sole's frame
-            remaining = self._swing_remaining[k]
-            shift = np.array(
-                [
-                    self.stepping.gain
-                    * capture_adjustment(
-                        local[0], omega=self.plan.omega, remaining=remaining * self.stepping.horizon
-                    ),
-                    self.stepping.lateral_gain
-                    * capture_adjustment(
-                        local[1], omega=self.plan.omega, remaining=remaining * self.stepping.lateral_horizon
-                    ),
-                ]
-            )
+            shift = self.stepping.shift(local, omega=self.plan.omega, remaining=self._swing_remaining[k])
             landing = self._planned_landing[k]
             target = target + self.stepping.bound(
                 shift, stance=stance, planned_landing=landing + target, sole_width=self._sole_width
@@ -333,7 +321,7 @@ class WalkingCompensator:
             self._stepping_target = target
         elif single and self.stepping is not None:
             target = self._stepping_target  # frozen over the end of the swing
-        speed = None if self.stepping is None else (self.stepping.speed, self.stepping.lateral_speed)
+        speed = None if self.stepping is None else self.stepping.speeds
         return self._swing.update(
             progress=float(progress) if single else None, target=target, T=self.T, speed=speed
         )

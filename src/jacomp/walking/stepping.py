@@ -95,6 +95,23 @@ class StepAdjustment:
         if not 0.0 <= self.freeze < 1.0:
             raise InvalidParameter(f"step adjustment freeze must be in [0, 1), got {self.freeze}")
 
+    @property
+    def speeds(self) -> tuple[float, float]:
+        """(`speed`, `lateral_speed`), m/s: the swing offset's limit forward and sideways."""
+        return (self.speed, self.lateral_speed)
+
+    def shift(self, dcm_error: NDArray[np.float64], *, omega: float, remaining: float) -> NDArray[np.float64]:
+        """The landing shift before its bounds (2,), m: `capture_adjustment` of the DCM error (2,),
+        in the stance sole's frame, over ``horizon`` (forward) and ``lateral_horizon`` (sideways) of the
+        ``remaining`` time to touchdown (s), times ``gain`` and ``lateral_gain``."""
+        return np.array(
+            [
+                self.gain * capture_adjustment(dcm_error[0], omega=omega, remaining=remaining * self.horizon),
+                self.lateral_gain
+                * capture_adjustment(dcm_error[1], omega=omega, remaining=remaining * self.lateral_horizon),
+            ]
+        )
+
     def bound(
         self,
         shift: NDArray[np.float64],
