@@ -140,6 +140,41 @@ def test_a_trajectory_plays_at_its_own_period(scara):
     assert len(result.log) == samples
 
 
+def test_settling_times_that_are_refused(scara):
+    from jacomp.sim.playback import play
+    from jacomp.trajectory.files import Trajectory
+
+    trajectory = Trajectory(
+        t=0.0025 * np.arange(4), joint_names=scara.joint_names, q=np.tile(scara.q0, (4, 1))
+    )
+    with pytest.raises(jc.InvalidParameter, match="settle"):
+        play(scara, trajectory, JointPD(scara), settle=-1.0)
+    with pytest.raises(jc.InvalidParameter, match=r"settle = 0.001 s is shorter than .* T = 0.0025 s"):
+        play(scara, trajectory, JointPD(scara), settle=0.001)
+
+
+@pytest.mark.slow
+def test_a_walk_starts_where_the_servos_hold_the_robot_after_settling():
+    from jacomp.sim.playback import play
+    from jacomp.trajectory.footsteps import GaitParameters
+    from jacomp.trajectory.gait import generate_gait
+
+    robot = jc.load_robot("biped17")
+    trajectory = generate_gait(robot, GaitParameters(steps=1, length=0.06, start=0.5, end=0.5)).trajectory
+    offset = np.deg2rad(1.0) * np.where(np.arange(robot.n_joints) % 2 == 0, 1.0, -1.0)
+    errors = ModelErrors(encoder_offset=tuple(offset))
+    q_start = trajectory.q[0]
+    at_once = play(robot, trajectory, JointPD(robot), plant=MujocoPlant(robot, errors=errors), settle=0.0)
+    plant = MujocoPlant(robot, errors=errors)
+    settled = play(robot, trajectory, JointPD(robot), plant=plant, settle=0.5)
+    # placed in the planned posture, the robot starts there; after settling it starts in the posture
+    # its servos hold, the encoders' reading at the plan (within the servos' sag)
+    np.testing.assert_allclose(at_once.log.q_a[0], q_start, atol=1e-9)
+    assert np.abs(settled.log.q_a[0] - (q_start - offset)).max() < 0.25 * np.deg2rad(1.0)
+    assert settled.log.t[0] == 0.0 and plant.time == pytest.approx(len(settled.log) * trajectory.T)
+    assert (settled.settle, at_once.settle) == (0.5, 0.0) and settled.summary()["settle"] == 0.5
+
+
 def test_a_log_with_nan_is_not_written(tmp_path):
     from jacomp.sim.loop import write_columns
 

@@ -113,6 +113,7 @@ CONFIG_ERRORS = [  # (in the campaign above, replace, by, and the message says)
     ('feedback = "zmp"', 'feedback = "zmp"\nbackend = "cpp"', "unknown value 'cpp'; valid: python, core"),
     ('kind = "open_loop"', 'kind = "open_loop"\nbackend = "core"', "controllers[0].backend: unknown key"),
     ('feedback = "zmp"', 'feedback = "zmp"\nestimator = "imu"', "unknown value 'imu'; valid: plan, force"),
+    ("seed = 3", "seed = 3\nsettle = -1.0", "settle: must be >= 0, got -1.0"),
 ]
 
 
@@ -330,6 +331,27 @@ def test_another_configuration_is_refused(serial, tmp_path):
     other.write_text(CAMPAIGN.replace("trials = 2", "trials = 3"))
     with pytest.raises(CampaignMismatch, match=r"differs .* in trials"):
         run_campaign(other, out, serial=True)
+
+
+def test_a_settling_shorter_than_a_sample_is_refused_before_the_first_trial(tmp_path):
+    from jacomp.trials.runner import check_campaign
+
+    with pytest.raises(ConfigError, match=r"settle: 0.001 s is shorter than the walk's sample period"):
+        check_campaign(parse(CAMPAIGN.replace("seed = 3", "seed = 3\nsettle = 0.001"), tmp_path))
+
+
+@pytest.mark.slow
+def test_trials_of_another_settling_are_not_resumed(serial, config, tmp_path):
+    out, _ = serial
+    assert all(json.loads(line)["summary"]["settle"] == 1.0 for line in sorted_lines(out))
+    old = tmp_path / "old"  # a folder from before the settling: its walks started at once
+    shutil.copytree(out, old)
+    lines = [json.loads(line) for line in sorted_lines(old)]
+    for line in lines:
+        del line["summary"]["settle"]
+    (old / RESULTS_NAME).write_text("".join(json.dumps(line) + "\n" for line in lines))
+    with pytest.raises(CampaignMismatch, match=r"started after settling 0 s, and this campaign settles 1 s"):
+        run_campaign(config, old, serial=True)
 
 
 @pytest.mark.slow

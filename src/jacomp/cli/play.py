@@ -34,7 +34,9 @@ def _cmd_play(args: argparse.Namespace) -> int:
     _check_pd_timestep(robot, pd, plant)
     walker = _walker(args, robot, trajectory, plant)
     label = f"{robot.name} {'compensated' if walker else 'playback'}"
-    result = play(robot, trajectory, pd, plant=plant, walker=walker, on_sample=Progress(label))
+    result = play(
+        robot, trajectory, pd, plant=plant, walker=walker, on_sample=Progress(label), settle=args.settle
+    )
     state = "FELL" if result.fell else ("stayed up" if robot.floating_base else "played")
     where = ""
     if result.base_final is not None:
@@ -244,6 +246,14 @@ def _parser_play(sub: _Commands) -> None:
     )
     play.add_argument(
         "--slope", type=_number(0.0, 29.9), default=0.0, help="floor slope in degrees (default: flat)"
+    )
+    from ..sim.playback import SETTLE_TIME
+
+    play.add_argument(
+        "--settle",
+        type=_number(0.0, 60.0),
+        default=SETTLE_TIME,
+        help="seconds the servos hold the first configuration before the walk (default: %(default)g)",
     )
     play.add_argument(
         "--slope-direction",

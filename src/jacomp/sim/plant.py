@@ -421,6 +421,11 @@ class MujocoPlant:
         self._ctrl += v_d * self._K_D / self._K_P
         self.data.ctrl[self._act] = self._ctrl
 
+    def restart_clock(self, at: float = 0.0) -> None:
+        """Set the simulated time to ``at`` s, the state kept: a walk that starts after the robot
+        settled runs its settling from -settle (no push is due before 0) and starts at 0."""
+        self.data.time = float(at)
+
     def advance(self, steps: int) -> None:
         """Run ``steps`` physics steps of `timestep` s with the current commands (and any push due)."""
         if not self._pushes:

@@ -10,7 +10,9 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validation import non_negative
 from ..compensator import Compensator
+from ..errors import InvalidParameter
 from ..models.robot import Robot
 from ..trajectory.files import Trajectory
 from .loop import SimulationLog, simulate
@@ -21,7 +23,7 @@ from .sensors import Sensors
 if TYPE_CHECKING:
     from ..walking.compensator import WalkingCompensator
 
-__all__ = ["EDGE", "FALL_HEIGHT_RATIO", "FALL_TILT", "Playback", "play"]
+__all__ = ["EDGE", "FALL_HEIGHT_RATIO", "FALL_TILT", "SETTLE_TIME", "Playback", "play"]
 
 FALL_HEIGHT_RATIO = 0.6
 """The robot has fallen when its base is lower than this fraction of its initial height above
@@ -32,6 +34,15 @@ FALL_TILT = math.radians(45.0)
 
 EDGE = 1e-3
 """A centre of pressure closer than this to the support polygon's edge (m) is on the edge."""
+
+SETTLE_TIME = 1.0
+"""Time, s, for which the servos hold a walk's first configuration before the walk starts
+(`play`). A robot is placed in its planned posture, but under joint encoder offsets its servos
+hold another one, and masses, a payload or a slope make it sag: without this the plant's errors
+all strike in the first instant, a jolt that a robot standing before it walks never sees. Measured
+on Talos with ±1° encoder offsets (100 paired plants, docs/walking.md): the jolt sets the robot
+swaying sideways by 3 cm, and that sway, not the offsets themselves, is where two of the four
+compensated walks fell (4/100 without settling, 2/100 after 1 s; open loop 33/100 either way)."""
 
 
 class Playback(NamedTuple):
@@ -55,6 +66,8 @@ class Playback(NamedTuple):
     """Wall-clock time, s."""
     fall_time: float | None = None
     """Time of the fall, s (None if the robot stayed up)."""
+    settle: float = 0.0
+    """Time the servos held the first configuration before the walk, s (`SETTLE_TIME`)."""
     com_error_max: float = math.nan
     """Largest horizontal distance between the plant's true CoM and the plan's CoM, m (NaN
     without a plan)."""
@@ -77,6 +90,7 @@ class Playback(NamedTuple):
             "com_error_max": self.com_error_max,
             "base_error_final": self.base_error_final,
             "simulated": self.simulated,
+            "settle": self.settle,
             "real_time_factor": self.real_time_factor,
         }
         return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in figures.items()}
@@ -115,20 +129,35 @@ def play(
     sensors: Sensors | None = None,
     before_step: Callable[[int], None] | None = None,
     on_sample: Callable[[int, int], None] | None = None,
+    settle: float = SETTLE_TIME,
 ) -> Playback:
     """Replay ``trajectory`` (at its own period) from its first configuration, at rest.
 
     The robot starts on the plant's floor (`MujocoPlant.place`: on a slope it stands on the
-    slope). Stops early when it falls (`FALL_HEIGHT_RATIO`, `FALL_TILT`); the standing phase at
-    the end of a generated walk is part of the replay, so a robot still falling when the steps
-    end is counted as fallen. ``walker`` (a `jacomp.walking.WalkingCompensator`) compensates
+    slope), and its servos hold the first configuration for ``settle`` s (0, or at least one
+    sample period) before the walk starts, open loop whatever the controller: the walk starts
+    from where the plant's errors let the robot stand (`SETTLE_TIME`). The plant's clock runs
+    from -``settle`` to 0 meanwhile, so pushes and the log are timed from the start of the walk.
+    Stops early when it falls (`FALL_HEIGHT_RATIO`, `FALL_TILT`); the standing phase at the end
+    of a generated walk is part of the replay, so a robot still falling when the steps end is
+    counted as fallen. ``walker`` (a `jacomp.walking.WalkingCompensator`) compensates
     the walk from ``sensors`` (see `jacomp.sim.simulate`).
     """
     trajectory = trajectory.for_robot(robot)
+    settle = non_negative(settle, "settle (s)")
+    if 0.0 < settle < trajectory.T:
+        raise InvalidParameter(
+            f"settle = {settle:g} s is shorter than the trajectory's sample period T = {trajectory.T:g} s: "
+            "give 0 (no settling) or at least T"
+        )
     plant = plant if plant is not None else MujocoPlant(robot)
     start = trajectory.configurations(robot)[0]
     plant.place(start)
     fallen = _FallDetector(robot, plant) if robot.floating_base else None
+    if settle > 0.0:  # on a clock that reaches 0 when the walk starts: no push is due before
+        plant.restart_clock(-settle)
+        simulate(plant, pd, None, q_t=trajectory.q[0], duration=settle, T=trajectory.T)
+        plant.restart_clock()
     begin = time.perf_counter()
     log = simulate(
         plant,
@@ -174,4 +203,5 @@ def play(
         fall_time=float(log.t[-1] + trajectory.T) if fell else None,  # seen after the sample
         com_error_max=com_error,
         base_error_final=base_error,
+        settle=settle,
     )

@@ -12,12 +12,13 @@ import json
 import shlex
 import time
 import tomllib
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import NamedTuple
 
 from ..atomic import write_atomic
 from ..errors import CampaignMismatch, InvalidParameter
+from ..sim.playback import SETTLE_TIME
 from .config import Campaign, load_campaign
 from .execution import Progress, SerialExecutor, dask_executor, execute, pending_tasks
 from .figures import plot_fall_rates, plot_survival
@@ -77,6 +78,7 @@ def run_campaign(
     records: dict[RecordKey, TrialRecord] = {}
     for record in store.load():
         records.setdefault(record.key, record)
+    _check_settled(campaign, records.values(), store.path)
     reused = len(records)
     start = time.perf_counter()
     pending = bool(pending_tasks(campaign, records))
@@ -104,6 +106,19 @@ def run_campaign(
         summary, out / "report.html", figures=figures, command=command, config_text=copy.read_text()
     )
     return CampaignRun(summary, files, len(records) - reused, reused, wall)
+
+
+def _check_settled(campaign: Campaign, records: Iterable[TrialRecord], path: Path) -> None:
+    """Refuse to mix walks started after different settling times (records written before the
+    settling existed started at once: 0 s)."""
+    for record in records:
+        settle = record.summary.get("settle", 0.0)
+        if settle != campaign.settle:
+            raise CampaignMismatch(
+                f"{path} holds trials whose walks started after settling {settle:g} s, and this campaign "
+                f"settles {campaign.settle:g} s (settle = ..., default {SETTLE_TIME:g}); set settle = "
+                f"{settle:g} in {campaign.source} to resume them, or choose another output folder"
+            )
 
 
 def _check_same(campaign: Campaign, copy: Path) -> None:

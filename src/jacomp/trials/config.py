@@ -16,6 +16,7 @@ from typing import Any, Literal, TypeVar, get_args
 from ..compensator import BACKENDS, Backend, default_backend
 from ..errors import ConfigError, InvalidParameter, JacompError
 from ..models import Robot, builtin_robots
+from ..sim.playback import SETTLE_TIME
 from ..trajectory.database import open_database
 from ..trajectory.footsteps import GaitParameters
 from ..walking import FEEDBACKS, Feedback, FeedbackGains, StepAdjustment
@@ -38,7 +39,18 @@ ControllerKind = Literal["open_loop", "compensated"]
 """A campaign controller: the open-loop playback or the walking compensator."""
 CONTROLLER_KINDS: tuple[ControllerKind, ...] = get_args(ControllerKind)
 """Every `ControllerKind`."""
-_TOP_KEYS = ("name", "robot", "seed", "trials", "walk", "controllers", "common", "levels", "margins")
+_TOP_KEYS = (
+    "name",
+    "robot",
+    "seed",
+    "trials",
+    "settle",
+    "walk",
+    "controllers",
+    "common",
+    "levels",
+    "margins",
+)
 
 
 @dataclass(frozen=True)
@@ -93,6 +105,8 @@ class Campaign:
     """The configuration file."""
     document: Mapping[str, Any]
     """The parsed TOML, as written (what a resumed run compares)."""
+    settle: float = SETTLE_TIME
+    """Time the servos hold the walk's first configuration before it starts, s (`jacomp.sim.play`)."""
 
     @property
     def reference(self) -> Controller | None:
@@ -146,6 +160,7 @@ def parse_campaign(text: str, *, path: Path) -> Campaign:
         margins=margins,
         source=path,
         document=document,
+        settle=top.number("settle", default=SETTLE_TIME, minimum=0.0),
     )
 
 

@@ -90,10 +90,17 @@ def run_trial(campaign: Campaign, task: TrialTask) -> TrialRecord:
         sensors = Sensors(plant, T=setup.trajectory.T, model=draw.sensors, seed=draw.noise_seed)
     try:
         playback = play(
-            setup.robot, setup.trajectory, JointPD(setup.robot), plant=plant, walker=walker, sensors=sensors
+            setup.robot,
+            setup.trajectory,
+            JointPD(setup.robot),
+            plant=plant,
+            walker=walker,
+            sensors=sensors,
+            settle=campaign.settle,
         )
     except JacompError as exc:  # the controller gave up mid-walk: a robot that stops falls
-        return TrialRecord(task, draw.parameters, {"fell": True}, error=f"{type(exc).__name__}: {exc}")
+        given_up: dict[str, object] = {"fell": True, "settle": campaign.settle}
+        return TrialRecord(task, draw.parameters, given_up, error=f"{type(exc).__name__}: {exc}")
     summary = playback.summary()
     del summary["real_time_factor"]  # a property of the machine, not of the trial
     return TrialRecord(task, draw.parameters, summary)
@@ -110,6 +117,13 @@ def check_campaign(campaign: Campaign) -> Setup:
         raise ConfigError(path, "walk", str(exc)) from None
     except JacompError as exc:
         raise ConfigError(path, "robot", str(exc)) from None
+    T = setup.trajectory.T
+    if 0.0 < campaign.settle < T:
+        raise ConfigError(
+            path,
+            "settle",
+            f"{campaign.settle:g} s is shorter than the walk's sample period {T:g} s: give 0 or at least T",
+        )
     for controller in campaign.controllers:  # the campaign's gains over the robot's
         try:
             controller.feedback_gains(setup.robot)
