@@ -450,6 +450,20 @@ def test_the_documented_example_and_the_shipped_campaigns_are_valid():
         assert campaign.reference is not None and (campaign.levels or campaign.margins is not None)
 
 
+def test_a_campaigns_gains_are_checked_over_the_robots(tmp_path):
+    from jacomp.trials.runner import check_campaign
+
+    damping = CAMPAIGN.replace('feedback = "zmp"', 'feedback = "zmp"\ngains = {attitude_damping = 0.3}', 1)
+    check_campaign(parse(damping.replace('robot = "biped17"', 'robot = "talos"'), tmp_path))  # its K_A is 1
+    with pytest.raises(
+        ConfigError, match=r"controllers\[zmp\].gains: attitude_damping = 0.3 needs the attitude"
+    ):
+        check_campaign(parse(damping, tmp_path))  # biped17 has no attitude task
+    rate = CAMPAIGN.replace('feedback = "zmp"', 'feedback = "zmp"\ngains = {learning_rate = 2.0}', 1)
+    with pytest.raises(ConfigError, match=r"learning_rate must be in \[0, 1\], got 2.0"):
+        check_campaign(parse(rate, tmp_path))
+
+
 def test_a_campaigns_gains_are_set_over_the_robots(tmp_path):
     text = CAMPAIGN.replace('robot = "biped17"', 'robot = "talos"', 1).replace(
         'feedback = "zmp"', 'feedback = "zmp"\ngains = {landing_gain = 5.0}', 1
@@ -459,8 +473,6 @@ def test_a_campaigns_gains_are_set_over_the_robots(tmp_path):
     gains = controller.feedback_gains(jc.load_robot("talos"))
     assert gains.landing_gain == 5.0
     assert gains.offset_limit == 0.05  # Talos's [walking], not the class default (0.03)
-    with pytest.raises(ConfigError, match="attitude_gain > 0"):
-        parse(text.replace("landing_gain = 5.0", "attitude_damping = 0.3"), tmp_path)
 
 
 def test_a_controllers_stepping_is_a_table_a_flag_or_the_robots(tmp_path):

@@ -235,9 +235,9 @@ def _controllers(top: Table) -> tuple[Controller, ...]:
             stepping = _stepping(table)
             feedback = table.text("feedback", default=None, choices=FEEDBACKS)
             gains_table = table.table("gains")
-            chosen = _dataclass_table(gains_table, FeedbackGains)
-            if chosen is not None and gains_table is not None:  # validated with the class's defaults,
-                gains = tuple((key, getattr(chosen, key)) for key in gains_table.data)  # over the robot's
+            if gains_table is not None:  # values are checked over the robot's gains (check_campaign):
+                gains_table.check_keys([f.name for f in dataclasses.fields(FeedbackGains)])  # a damping
+                gains = tuple((key, gains_table.number(key)) for key in gains_table.data)  # needs its K_A
             backend = _backend(table)
             estimator = table.text("estimator", default="plan", choices=STANCES)
         controllers.append(Controller(name, kind, feedback, gains, stepping, backend, estimator))
