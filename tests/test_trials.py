@@ -350,7 +350,9 @@ def test_trials_of_another_settling_are_not_resumed(serial, config, tmp_path):
     for line in lines:
         del line["summary"]["settle"]
     (old / RESULTS_NAME).write_text("".join(json.dumps(line) + "\n" for line in lines))
-    with pytest.raises(CampaignMismatch, match=r"started after settling 0 s, and this campaign settles 1 s"):
+    with pytest.raises(
+        CampaignMismatch, match=r"settled 0 s before they started, and .* settles 1 s; give settle = 0 there"
+    ):
         run_campaign(config, old, serial=True)
 
 

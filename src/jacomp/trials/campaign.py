@@ -18,7 +18,6 @@ from typing import NamedTuple
 
 from ..atomic import write_atomic
 from ..errors import CampaignMismatch, InvalidParameter
-from ..sim.playback import SETTLE_TIME
 from .config import Campaign, load_campaign
 from .execution import Progress, SerialExecutor, dask_executor, execute, pending_tasks
 from .figures import plot_fall_rates, plot_survival
@@ -115,9 +114,9 @@ def _check_settled(campaign: Campaign, records: Iterable[TrialRecord], path: Pat
         settle = record.summary.get("settle", 0.0)
         if settle != campaign.settle:
             raise CampaignMismatch(
-                f"{path} holds trials whose walks started after settling {settle:g} s, and this campaign "
-                f"settles {campaign.settle:g} s (settle = ..., default {SETTLE_TIME:g}); set settle = "
-                f"{settle:g} in {campaign.source} to resume them, or choose another output folder"
+                f"{path} holds trials whose walks settled {settle:g} s before they started, and "
+                f"{campaign.source} settles {campaign.settle:g} s; give settle = {settle:g} there to resume "
+                "them, or choose another output folder"
             )
 
 

@@ -106,7 +106,8 @@ class Campaign:
     document: Mapping[str, Any]
     """The parsed TOML, as written (what a resumed run compares)."""
     settle: float = SETTLE_TIME
-    """Time the servos hold the walk's first configuration before it starts, s (`jacomp.sim.play`)."""
+    """Time the servos hold the walk's first configuration before it starts, s
+    (`jacomp.sim.playback.play`)."""
 
     @property
     def reference(self) -> Controller | None:

@@ -140,7 +140,8 @@ def write_report(
         f"<style>{_CSS}</style></head><body>",
         f"<h1>Robustness trials: {html.escape(c.name)}</h1>",
         f"<p>Robot <b>{html.escape(Path(c.robot).stem)}</b>, {c.trials} paired trials per level "
-        f"(trial i of a level is the same plant for every controller), seed {c.seed}, controllers: "
+        f"(trial i of a level is the same plant for every controller), seed {c.seed}, each walk "
+        f"started after {c.settle:g} s standing on its first configuration, controllers: "
         f"{html.escape(', '.join(x.name for x in c.controllers))}.</p>",
         f"<p>Reproduce: <code>{html.escape(command)}</code> (a rerun reads trials.jsonl and recomputes "
         "nothing).</p>",

@@ -33,6 +33,7 @@ class CampaignSummary:
                 "robot": c.robot,
                 "seed": c.seed,
                 "trials_per_level": c.trials,
+                "settle": c.settle,
                 "controllers": [controller.name for controller in c.controllers],
                 "reference": c.reference.name if c.reference else None,
                 "significance": SIGNIFICANCE,
