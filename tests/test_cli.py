@@ -65,7 +65,7 @@ def test_robots_lists_the_builtins(capsys):
     assert walking == {
         "biped17": "com law, step adjustment (gain = 0.8)",
         "talos": "zmp law, step adjustment",
-        "g1": "com law, step adjustment",
+        "g1": "com law, step adjustment (gain = 0.5)",
     }
 
 
