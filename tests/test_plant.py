@@ -149,7 +149,9 @@ def test_settling_times_that_are_refused(scara):
     )
     with pytest.raises(jc.InvalidParameter, match="settle"):
         play(scara, trajectory, JointPD(scara), settle=-1.0)
-    with pytest.raises(jc.InvalidParameter, match=r"settle = 0.001 s is shorter than .* T = 0.0025 s"):
+    with pytest.raises(
+        jc.InvalidParameter, match=r"settle = 0.001 s is shorter than the walk's sample period T = 0.0025 s"
+    ):
         play(scara, trajectory, JointPD(scara), settle=0.001)
 
 

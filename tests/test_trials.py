@@ -336,7 +336,9 @@ def test_another_configuration_is_refused(serial, tmp_path):
 def test_a_settling_shorter_than_a_sample_is_refused_before_the_first_trial(tmp_path):
     from jacomp.trials.runner import check_campaign
 
-    with pytest.raises(ConfigError, match=r"settle: 0.001 s is shorter than the walk's sample period"):
+    with pytest.raises(
+        ConfigError, match=r"settle: settle = 0.001 s is shorter than the walk's sample period"
+    ):
         check_campaign(parse(CAMPAIGN.replace("seed = 3", "seed = 3\nsettle = 0.001"), tmp_path))
 
 

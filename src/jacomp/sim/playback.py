@@ -23,7 +23,7 @@ from .sensors import Sensors
 if TYPE_CHECKING:
     from ..walking.compensator import WalkingCompensator
 
-__all__ = ["EDGE", "FALL_HEIGHT_RATIO", "FALL_TILT", "SETTLE_TIME", "Playback", "play"]
+__all__ = ["EDGE", "FALL_HEIGHT_RATIO", "FALL_TILT", "SETTLE_TIME", "Playback", "check_settle", "play"]
 
 FALL_HEIGHT_RATIO = 0.6
 """The robot has fallen when its base is lower than this fraction of its initial height above
@@ -118,6 +118,17 @@ class _FallDetector:
         return bool(up < self._cos_limit)
 
 
+def check_settle(settle: float, *, T: float) -> float:
+    """``settle`` (s) for a walk of sample period ``T`` (s): 0, or at least T."""
+    settle = non_negative(settle, "settle (s)")
+    if 0.0 < settle < T:
+        raise InvalidParameter(
+            f"settle = {settle:g} s is shorter than the walk's sample period T = {T:g} s: "
+            "give 0 (no settling) or at least T"
+        )
+    return settle
+
+
 def play(
     robot: Robot,
     trajectory: Trajectory,
@@ -144,12 +155,7 @@ def play(
     the walk from ``sensors`` (see `jacomp.sim.simulate`).
     """
     trajectory = trajectory.for_robot(robot)
-    settle = non_negative(settle, "settle (s)")
-    if 0.0 < settle < trajectory.T:
-        raise InvalidParameter(
-            f"settle = {settle:g} s is shorter than the trajectory's sample period T = {trajectory.T:g} s: "
-            "give 0 (no settling) or at least T"
-        )
+    settle = check_settle(settle, T=trajectory.T)
     plant = plant if plant is not None else MujocoPlant(robot)
     start = trajectory.configurations(robot)[0]
     plant.place(start)

@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import ConfigError, InvalidParameter, JacompError, TrajectoryFormatError
 from ..models import Robot, load_robot
 from ..sim import JointPD, MujocoPlant
-from ..sim.playback import play
+from ..sim.playback import check_settle, play
 from ..sim.sensors import Sensors
 from ..trajectory.database import open_database
 from ..trajectory.files import Trajectory, read_trajectory
@@ -117,13 +117,10 @@ def check_campaign(campaign: Campaign) -> Setup:
         raise ConfigError(path, "walk", str(exc)) from None
     except JacompError as exc:
         raise ConfigError(path, "robot", str(exc)) from None
-    T = setup.trajectory.T
-    if 0.0 < campaign.settle < T:
-        raise ConfigError(
-            path,
-            "settle",
-            f"{campaign.settle:g} s is shorter than the walk's sample period {T:g} s: give 0 or at least T",
-        )
+    try:
+        check_settle(campaign.settle, T=setup.trajectory.T)
+    except InvalidParameter as exc:
+        raise ConfigError(path, "settle", str(exc)) from None
     for controller in campaign.controllers:  # the campaign's gains over the robot's
         try:
             controller.feedback_gains(setup.robot)
