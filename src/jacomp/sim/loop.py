@@ -377,11 +377,12 @@ def simulate(
 def _contact_row(plant: MujocoPlant) -> tuple[float, float, float, float]:
     """ZMP (centre of pressure), its margin in the soles' polygon, and the normal force."""
     contact = plant.ground_contact()
+    x, y = float(contact.cop[0]), float(contact.cop[1])
     if not contact.soles:
-        return (*contact.cop, -np.inf, contact.force)
+        return (x, y, -np.inf, contact.force)
     robot = plant.robot
     soles = [plant.site_placement(robot.frames[role]) for role in sorted(contact.soles)]
-    return (*contact.cop, support_margin(robot, soles, contact.cop), contact.force)
+    return (x, y, support_margin(robot, soles, contact.cop), contact.force)
 
 
 def _walk_row(step: WalkCorrection) -> list[float]:

@@ -25,7 +25,7 @@ import json
 import math
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Literal, NamedTuple, get_args
+from typing import Literal, NamedTuple, cast, get_args
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -243,7 +243,8 @@ def _push_figure(
             for pose in _taken_footprints(robot, run, trajectory, side):
                 draw_footprint(top, robot, *pose, fc=colours[arm], alpha=0.25, ec=colours[arm], lw=0.8)
         com = log.com[:, :2] if log.com is not None else np.full((len(log), 2), np.nan)
-        dcm = com + np.gradient(com, plan.T, axis=0) / plan.omega  # ξ = c + ċ/ω, the true state
+        velocity = cast(NDArray[np.float64], np.gradient(com, plan.T, axis=0))  # one axis: one array
+        dcm = com + velocity / plan.omega  # ξ = c + ċ/ω, the true state
         state = f"fell at {run.fall_time:.1f} s" if run.fall_time is not None else "walked on"
         top.plot(*dcm.T, color=colours[arm], lw=0.9, label=f"{arm}: DCM ({state})")
         middle.plot(
