@@ -84,6 +84,24 @@ def test_landing_attitude_on_a_nominal_walk(walks):
 
 
 @pytest.mark.slow
+def test_foot_damping_moves_only_the_ankles_and_keeps_the_limits(walks):
+    robot, trajectory = walks("g1")
+    runs = {}
+    for damping in (0.0, 100.0):
+        gains = FeedbackGains.for_robot(robot, foot_damping=damping)
+        walker = WalkingCompensator(robot, trajectory, gains=gains)
+        runs[damping] = play(robot, trajectory, JointPD(robot), walker=walker, settle=0.0)
+        assert not runs[damping].fell
+    limits = jc.JointLimits(robot)
+    q_d = runs[100.0].log.q_d
+    assert np.all((q_d >= limits.lower - 1e-12) & (q_d <= limits.upper + 1e-12))
+    moved = np.abs(q_d - runs[0.0].log.q_d).max(axis=0) > 1e-3
+    changed = {robot.joint_names[j] for j in np.flatnonzero(moved)}
+    assert changed and all("ankle" in name for name in changed), changed
+    assert runs[100.0].edge_fraction <= runs[0.0].edge_fraction
+
+
+@pytest.mark.slow
 def test_estimated_base_and_zmp_follow_the_ground_truth(biped_run):
     _, _, _, result = biped_run
     log = result.log
@@ -214,6 +232,7 @@ def test_walk_plan_needs_the_plan_columns(walks):
         ({"offset_limit": math.inf}, "offset_limit"),
         ({"posture_gain": math.nan}, "posture_gain"),
         ({"landing_gain": -1.0}, "landing_gain"),
+        ({"foot_damping": -1.0}, "foot_damping"),
     ],
 )
 def test_bad_gains_are_refused(kwargs, match):

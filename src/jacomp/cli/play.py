@@ -132,6 +132,7 @@ def _walker(
             "landing_gain",
             "attitude_gain",
             "attitude_damping",
+            "foot_damping",
         )
         if getattr(args, name) is not None
     }
@@ -282,6 +283,11 @@ def _parser_play(sub: _Commands) -> None:
     )
     play.add_argument(
         "--attitude-damping", type=_number(0.0, 1e3), help="body attitude damping D_A on the gyroscope"
+    )
+    play.add_argument(
+        "--foot-damping",
+        type=_number(0.0, 1e5),
+        help="foot damping D of the loaded ankles, N m s/rad (0: off)",
     )
     play.add_argument(
         "--stepping",

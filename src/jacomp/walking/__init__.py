@@ -13,6 +13,7 @@ from .feedback import (
     Reference,
     default_feedback,
 )
+from .foot_damping import FootDamping
 from .plan import WalkPlan
 from .stepping import StepAdjustment, SwingOffset, capture_adjustment
 
@@ -23,6 +24,7 @@ __all__ = [
     "Feedback",
     "FeedbackGains",
     "FeedbackLaw",
+    "FootDamping",
     "GainWarning",
     "GroundTruth",
     "Phase",

@@ -43,6 +43,7 @@ from .feedback import (
     default_feedback,
     warn_above_limits,
 )
+from .foot_damping import FootDamping
 from .landing import LOADED_RATIO, LandingAttitude
 from .plan import WalkPlan
 from .stepping import StepAdjustment, SwingOffset, resolve_stepping
@@ -187,6 +188,8 @@ class WalkingCompensator:
         self._swing_progress, self._swing_remaining, self._planned_landing = _single_supports(self.plan)
         self._swing = SwingOffset()
         self._landing = LandingAttitude(gain=self.gains.landing_gain, T=self.T)
+        damping = self.gains.foot_damping
+        self._foot_damping = FootDamping(robot, damping=damping, T=self.T) if damping > 0.0 else None
         self._loaded_force = LOADED_RATIO * float(
             sum(i.mass for i in robot.model.inertias) * -robot.model.gravity.linear[2]
         )
@@ -212,6 +215,8 @@ class WalkingCompensator:
         self.law.reset()
         self._swing.reset()
         self._landing.reset()
+        if self._foot_damping is not None:
+            self._foot_damping.reset()
         self._reset_stepping()
         self.estimator.reset(self._q0, self._stance)
 
@@ -276,9 +281,8 @@ class WalkingCompensator:
         )
         outward = np.array([offset[0], offset[1], 0.0])
         swing = 1 - stance if np.isfinite(self._swing_progress[k]) else None
-        tilt_rate = self._landing.update(
-            state.soles, swing=swing, loaded=state.normal_force > self._loaded_force
-        )
+        loaded = state.normal_force > self._loaded_force
+        tilt_rate = self._landing.update(state.soles, swing=swing, loaded=loaded)
         error = self._relative_error(
             stance, q_t, commanded_other, state.soles[stance], outward, self._landing.value
         )
@@ -287,9 +291,16 @@ class WalkingCompensator:
         velocity[3:5] += tilt_rate
         self._constraints[stance].set_velocity(velocity)
         correction = compensator.step(q_t=q_t, v_t=v_t, q_a=state.q, v_a=state.v)
+        q_d, v_d = correction.q_d, correction.v_d
+        if self._foot_damping is not None:  # outside the stack (jacomp.walking.foot_damping)
+            rate = self._foot_damping.update(measurement.wrenches, state.normal_force, loaded=loaded)
+            offsets, rates = self._foot_damping.joint_offsets(q_d, rate)
+            limits = compensator.limits
+            q_d = np.clip(q_d + offsets, limits.lower, limits.upper)
+            v_d = np.clip(v_d + rates, -limits.velocity, limits.velocity)
         return WalkCorrection(
-            correction.q_d,
-            correction.v_d,
+            q_d,
+            v_d,
             correction,
             state,
             reference,

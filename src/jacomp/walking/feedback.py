@@ -121,6 +121,9 @@ class FeedbackGains:
     """K_A of the body attitude task (`jacomp.walking.attitude`), 1/s; 0: off."""
     attitude_damping: float = 0.0
     """D_A of the body attitude task on the gyroscope's rate (dimensionless); needs K_A > 0."""
+    foot_damping: float = 0.0
+    """D of the foot damping control of the loaded ankles (`jacomp.walking.foot_damping`),
+    N·m·s/rad; 0: off."""
 
     @classmethod
     def for_robot(cls, robot: Robot, **overrides: float) -> FeedbackGains:
@@ -159,6 +162,7 @@ class FeedbackGains:
             "landing_gain",
             "attitude_gain",
             "attitude_damping",
+            "foot_damping",
         ):
             non_negative(getattr(self, name), name)
         if self.attitude_damping > 0.0 and self.attitude_gain == 0.0:
