@@ -83,6 +83,16 @@ def test_the_joint_offsets_turn_each_sole_by_its_yield_relative_to_its_shank(nam
     assert offsets.shape == (robot.nv - FLOATING_BASE_NV,)
 
 
+def test_a_non_finite_wrench_raises_and_changes_nothing(g1):
+    damping = FootDamping(g1, damping=100.0, T=T)
+    damping.value[0] = [0.01, -0.02]
+    wrenches = _wrenches(300.0, (0.0, 0.0))
+    wrenches[0, 3] = np.nan
+    with pytest.raises(jc.NonFiniteValue, match="left sole"):
+        damping.update(wrenches, np.array([300.0, 0.0]), loaded=np.array([True, False]))
+    np.testing.assert_array_equal(damping.value[0], [0.01, -0.02])
+
+
 def test_bad_damping_is_refused(g1):
     with pytest.raises(jc.InvalidParameter, match="foot_damping"):
         FootDamping(g1, damping=0.0, T=T)

@@ -4,7 +4,7 @@ the sole's edges.
 A position-controlled ankle holds its angle whatever the ground says: a sole that lands tilted
 (encoder offsets along the leg, an uneven floor) or a body that leans presses the sole onto an
 edge, and the foot rolls on it. Foot damping control (Kajita et al., "Biped walking
-stabilization based on linear inverted pendulum tracking", IROS 2010, Sec. IV-B) turns the
+stabilization based on linear inverted pendulum tracking", IROS 2010) turns the
 ankle by an offset Δθ that integrates the error of the ankle torque measured by the F/T sensor
 and returns to zero over T_r,
 
@@ -39,7 +39,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import positive
-from ..errors import RobotModelError
+from ..errors import NonFiniteValue, RobotModelError
 from ..models.robot import FLOATING_BASE_NV, Robot
 from ..trajectory.footsteps import SIDES
 
@@ -102,6 +102,9 @@ class FootDamping:
             cop = np.array([-wrenches[i, 4], wrenches[i, 3]]) / force  # (x, y) in the sole frame
             error = force * (cop - np.clip(cop, -self._region, self._region))
             rate[i] += np.array([error[1], -error[0]]) / self.damping
+        if not np.isfinite(rate).all():  # nothing changes: a NaN would reach the ankles' command
+            bad = [SIDES[i] for i in (0, 1) if not np.isfinite(rate[i]).all()]
+            raise NonFiniteValue(f"foot damping: the {' and '.join(bad)} sole's F/T wrench is not finite")
         before = self.value.copy()
         self.value = np.clip(self.value + self.T * rate, -MAX_YIELD, MAX_YIELD)
         return (self.value - before) / self.T
