@@ -19,8 +19,10 @@ from jacomp.trajectory.gait import generate_gait
 from jacomp.walking import (
     FEEDBACKS,
     FeedbackGains,
+    FeedbackLaw,
     GainWarning,
     GroundTruth,
+    Phase,
     StateEstimator,
     StepAdjustment,
     SwingOffset,
@@ -187,6 +189,26 @@ def test_the_com_law_moves_the_com_forward_uphill(walks):
     assert abs(error.mean()) < 0.005
     assert log.walk.offset[walking, 0].mean() > 0.015  # m: forward, about h sin 3° = 23 mm
     assert runs["com"].com_error_max < runs["open"].com_error_max
+
+
+@pytest.mark.parametrize("feedback", FEEDBACKS)
+def test_the_standing_filter_stops_at_the_weight_shift_for_the_com_law_only(feedback):
+    law = FeedbackLaw(feedback, FeedbackGains(), omega=4.0, T=0.004)
+    residual = np.array([0.01, -0.02])  # measured CoM and ZMP 1 and 2 cm off the plan
+    zero = np.zeros(2)
+    signals = dict(com_plan=zero, com_velocity_plan=zero, zmp_plan=zero, com=residual)
+    square = np.array([[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]])  # the soles, for dcm
+    signals |= dict(com_velocity=zero, zmp=residual, support=square)
+    for _ in range(100):  # standing, the plan still: d follows the residual
+        law.reference(Phase(0, False, False, False), **signals)
+    still = law.offset.copy()
+    assert np.all(still * residual < 0)  # o = -d, toward cancelling the residual
+    for _ in range(100):  # the plan's CoM has started the weight shift
+        law.reference(Phase(0, False, False, True), **signals)
+    if feedback == "com":
+        np.testing.assert_array_equal(law.offset, still)
+    else:
+        assert np.all(np.abs(law.offset) > np.abs(still))
 
 
 @pytest.mark.slow

@@ -35,6 +35,7 @@ from ..trajectory.footsteps import SIDES
 from .attitude import BodyAttitude, planned_tilts
 from .estimator import RobotState, StateEstimator
 from .feedback import (
+    STILL_DISTANCE,
     Feedback,
     FeedbackGains,
     FeedbackLaw,
@@ -185,6 +186,9 @@ class WalkingCompensator:
         self._q_model = self._q0.copy()
         lifted = np.flatnonzero(~self.plan.contact.all(axis=0))
         self._first_step = int(lifted[0]) if lifted.size else len(self.plan)
+        travel = np.linalg.norm(self.plan.com[:, :2] - self.plan.com[0, :2], axis=1)  # (N,), m
+        moved = np.flatnonzero(travel > STILL_DISTANCE)
+        self._first_motion = min(int(moved[0]) if moved.size else len(self.plan), self._first_step)
         self._swing_progress, self._swing_remaining, self._planned_landing = _single_supports(self.plan)
         self._swing = SwingOffset()
         self._landing = LandingAttitude(gain=self.gains.landing_gain, T=self.T)
@@ -364,7 +368,7 @@ class WalkingCompensator:
 
     def _phase(self, stance: int, k: int) -> Phase:
         contact = self.plan.contact[:, k]
-        return Phase(stance, not contact[1 - stance], k >= self._first_step)
+        return Phase(stance, not contact[1 - stance], k >= self._first_step, k >= self._first_motion)
 
     def _dcm_disturbance(
         self, stance: int, dcm: NDArray[np.float64], commanded: NDArray[np.float64], state: RobotState

@@ -24,7 +24,8 @@ made walks fall that open loop survives. So, as iterative learning control does:
   does not move it) by the fractions ``learning_rate`` forward and ``lateral_learning_rate``
   sideways; while the robot stands before the first step (quasi-static, safe) d follows r
   through a first-order filter of time constant `STANDING_TIME_CONSTANT`, so that a slope is
-  compensated before the walk starts;
+  compensated before the walk starts (for ``com``, only until the plan's CoM starts the weight
+  shift: `LEARNS_WHILE_MOVING`);
 - the CoM reference is the plan shifted by o = -d, |o| ≤ ``offset_limit``; o changes by steps
   that the CoM task spreads over 1/Γ_P.
 
@@ -213,6 +214,21 @@ walk fall and one at 1/1.5 s⁻¹ half of the nominal Talos walks (a growing 1.2
 oscillation before the first step)."""
 
 
+STILL_DISTANCE = 0.001
+"""How far the plan's CoM moves from its start, m, before the plan no longer counts as still."""
+
+LEARNS_WHILE_MOVING = {"com": False, "zmp": True, "dcm": True}
+"""Whether the standing filter runs on through the weight shift that precedes the first lift-off.
+The preview controller starts that shift up to 1.4 s before the lift-off (the CoM 1 mm off its
+start 0.8 s in on the G1, 1.1 s on biped17, 0.7 s on Talos, all lifting off at 2.1-2.4 s), and
+the servos' lag behind it is a residual that is no disturbance: on the G1 with ±1° encoder
+offsets the `com` law learnt from it a lateral offset of 15 mm away from the first stance foot
+(fed the simulator's true state), and the robot fell sideways after the first landing; the
+offset of its 0.5 s filter then stops where the plan starts moving. The ZMP laws' 4 s filter
+moves little in the shift, and their campaigns were measured with it running on
+(docs/walking.md, "The feedback laws")."""
+
+
 class Reference(NamedTuple):
     """The CoM reference for one sample and what the law computed on the way (world frame)."""
 
@@ -234,6 +250,8 @@ class Phase(NamedTuple):
     single_support: bool
     walking: bool
     """False while standing before the first step."""
+    moving: bool = False
+    """True once the plan's CoM has left its start (`STILL_DISTANCE`)."""
 
 
 class FeedbackLaw:
@@ -286,7 +304,8 @@ class FeedbackLaw:
         ``support`` the corners (k, 2) of the support polygon of the soles on the ground (read
         by ``dcm`` only).
         """
-        window = 2 if not phase.walking else (phase.stance if phase.single_support else -1)
+        standing = not phase.walking and (LEARNS_WHILE_MOVING[self.feedback] or not phase.moving)
+        window = 2 if standing else (phase.stance if phase.single_support else -1)
         if window != self._window:
             self._learn()
             self._window = window
