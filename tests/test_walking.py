@@ -366,6 +366,8 @@ def test_cli_play_compensated_with_summary(walks, tmp_path, capsys):
             "2",
             "--stance-from",
             "force",
+            "--foot-damping",  # D / K_P = 0.05 s with biped17's K_P 2000 N m/rad
+            "100",
             "--summary",
             str(summary),
             "--log",
