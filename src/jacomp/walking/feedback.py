@@ -219,7 +219,7 @@ STILL_DISTANCE = 0.001
 
 LEARNS_WHILE_MOVING = {"com": False, "zmp": True, "dcm": True}
 """Whether the standing filter runs on through the weight shift that precedes the first lift-off.
-The preview controller starts that shift up to 1.4 s before the lift-off (the CoM 1 mm off its
+The preview controller starts that shift up to 1.7 s before the lift-off (the CoM 1 mm off its
 start 0.8 s in on the G1, 1.1 s on biped17, 0.7 s on Talos, all lifting off at 2.1-2.4 s), and
 the servos' lag behind it is a residual that is no disturbance: on the G1 with ±1° encoder
 offsets the `com` law learnt from it a lateral offset of 15 mm away from the first stance foot
