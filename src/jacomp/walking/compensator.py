@@ -294,11 +294,12 @@ class WalkingCompensator:
         velocity[:3] += state.soles[stance].rotation @ np.array([offset_rate[0], offset_rate[1], 0.0])
         velocity[3:5] += tilt_rate
         self._constraints[stance].set_velocity(velocity)
+        if self._foot_damping is not None:  # before the step: a non-finite wrench leaves Δq as it was
+            yield_rate = self._foot_damping.update(measurement.wrenches, state.normal_force, loaded=loaded)
         correction = compensator.step(q_t=q_t, v_t=v_t, q_a=state.q, v_a=state.v)
         q_d, v_d = correction.q_d, correction.v_d
         if self._foot_damping is not None:  # outside the stack (jacomp.walking.foot_damping)
-            rate = self._foot_damping.update(measurement.wrenches, state.normal_force, loaded=loaded)
-            offsets, rates = self._foot_damping.joint_offsets(q_d, rate)
+            offsets, rates = self._foot_damping.joint_offsets(q_d, yield_rate)
             limits = compensator.limits
             q_d = np.clip(q_d + offsets, limits.lower, limits.upper)
             v_d = np.clip(v_d + rates, -limits.velocity, limits.velocity)
