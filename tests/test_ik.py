@@ -3,6 +3,8 @@ import pinocchio as pin
 import pytest
 
 import jacomp as jc
+from jacomp.trajectory.footsteps import GaitParameters
+from jacomp.trajectory.gait import generate_gait
 from jacomp.trajectory.ik import WholeBodyIK
 
 
@@ -24,6 +26,20 @@ def test_ik_reaches_com_soles_and_trunk(name):
         np.testing.assert_allclose(pin.log3(reached.rotation @ target.rotation.T), 0.0, atol=1e-7)
     torso = robot.frame_placement(result.q, ik.trunk.frame).rotation
     np.testing.assert_allclose(pin.log3(torso @ trunk.T), 0.0, atol=1e-7)
+
+
+def test_gaits_hold_the_descriptions_trunk_upright():
+    """The G1's description names its pelvis as the trunk: its gaits keep the pelvis level."""
+    g1 = jc.load_robot("g1")
+    assert WholeBodyIK(g1).trunk.frame == g1.frames["trunk"] == g1.frames["base"]
+    talos = jc.load_robot("talos")
+    assert WholeBodyIK(talos).trunk.frame == talos.frames["torso"]
+    trajectory = generate_gait(g1, GaitParameters(steps=2, length=0.06)).trajectory
+    tilts = [
+        pin.rpy.matrixToRpy(g1.frame_placement(q, g1.frames["base"]).rotation)[:2]
+        for q in trajectory.configurations(g1)[::10]
+    ]
+    assert np.abs(tilts).max() < 1e-5  # rad; the torso sways through the waist instead
 
 
 def test_ik_errors(scara, talos):

@@ -63,8 +63,9 @@ class Robot:
     ``joint_names``, at indices ``idx_q`` of q and ``idx_v`` of v.
     ``urdf_xml`` is the URDF text with ``package://`` URIs resolved; the MuJoCo plant is built
     from it so that controller and plant share one description. ``frames`` maps roles
-    (``left_sole``, ``right_sole``, ``base``, ``torso``) to frame names; each sole frame sits at
-    the centre of its sole's contact rectangle, z up, x forward.
+    (``left_sole``, ``right_sole``, ``base``, ``torso``, and ``trunk`` where the gaits' whole-body
+    IK holds another frame upright than the torso) to frame names; each sole frame sits at the
+    centre of its sole's contact rectangle, z up, x forward.
     """
 
     name: str

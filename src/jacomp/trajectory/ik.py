@@ -38,7 +38,8 @@ class IKResult(NamedTuple):
 class WholeBodyIK:
     """CoM (x, y, z), swing sole (6-D) and trunk orientation (3) with the stance sole as support.
 
-    ``trunk`` is a frame role or name (default: the description's ``torso``, else ``base``).
+    ``trunk`` is a frame role or name (default: the description's ``trunk`` role, else
+    ``torso``, else ``base``).
     ``k`` is a small SR weighting that keeps the Newton steps bounded near stretched knees.
     """
 
@@ -56,7 +57,7 @@ class WholeBodyIK:
         self.robot = robot
         self.soles = {side: robot.frame(f"{side}_sole") for side in ("left", "right")}
         if trunk is None:
-            trunk = robot.frames.get("torso", robot.frames.get("base"))
+            trunk = robot.frames.get("trunk", robot.frames.get("torso", robot.frames.get("base")))
         elif trunk in robot.frames:
             trunk = robot.frames[trunk]
         if trunk is None:
