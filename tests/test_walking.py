@@ -85,20 +85,37 @@ def test_landing_attitude_on_a_nominal_walk(walks):
     assert result.com_error_max < 0.05
 
 
+class _RecordingWalker(WalkingCompensator):
+    """Records what the walker adds to its compensator's command (the foot damping's yield)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.added = []
+
+    def step(self, k, **signals):
+        result = super().step(k, **signals)
+        self.added.append(result.q_d - result.correction.q_d)
+        return result
+
+
 @pytest.mark.slow
 def test_foot_damping_moves_only_the_ankles_and_keeps_the_limits(walks):
     robot, trajectory = walks("g1")
+    offsets = tuple(0.01 * np.sin(np.arange(robot.n_joints)))  # rad: the soles near their edges
     runs = {}
     for damping in (0.0, 100.0):
         gains = FeedbackGains.for_robot(robot, foot_damping=damping)
-        walker = WalkingCompensator(robot, trajectory, gains=gains)
-        runs[damping] = play(robot, trajectory, JointPD(robot), walker=walker, settle=0.0)
+        walker = _RecordingWalker(robot, trajectory, gains=gains)
+        plant = MujocoPlant(robot, errors=ModelErrors(encoder_offset=offsets))
+        runs[damping] = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker, settle=0.0)
         assert not runs[damping].fell
+        added = np.abs(walker.added).max(axis=0)
+        if damping == 0.0:
+            np.testing.assert_array_equal(added, 0.0)
     limits = jc.JointLimits(robot)
     q_d = runs[100.0].log.q_d
     assert np.all((q_d >= limits.lower - 1e-12) & (q_d <= limits.upper + 1e-12))
-    moved = np.abs(q_d - runs[0.0].log.q_d).max(axis=0) > 1e-3
-    changed = {robot.joint_names[j] for j in np.flatnonzero(moved)}
+    changed = {robot.joint_names[j] for j in np.flatnonzero(added > 1e-4)}
     assert changed and all("ankle" in name for name in changed), changed
     assert runs[100.0].edge_fraction <= runs[0.0].edge_fraction
 
