@@ -64,8 +64,9 @@ def test_robots_lists_the_builtins(capsys):
     walking = {line.split()[0]: line.split("walking: ")[-1] for line in lines}
     assert walking == {
         "biped17": "com law, step adjustment (gain = 0.8)",
-        "talos": "zmp law, step adjustment",
-        "g1": "com law, step adjustment (gain = 0.5)",
+        "talos": "zmp law, body attitude K_A 1 1/s, landing attitude K_L 5 1/s, step adjustment",
+        "g1": "com law, body attitude K_A 1 1/s, landing attitude K_L 5 1/s, foot damping D 300 N m s/rad, "
+        "step adjustment (gain = 0.5)",
     }
 
 

@@ -25,12 +25,25 @@ def _cmd_robots(args: argparse.Namespace) -> int:
     return 0
 
 
+LOOPS = (
+    ("attitude_gain", "body attitude K_A", "1/s"),
+    ("landing_gain", "landing attitude K_L", "1/s"),
+    ("foot_damping", "foot damping D", "N m s/rad"),
+)
+"""The optional loops of the walking compensator (`jacomp.walking.FeedbackGains`, 0: off)."""
+
+
 def _walking(robot: Robot) -> str:
-    """The walking compensator's defaults of a biped (its law and step adjustment), or ""."""
+    """The walking compensator's defaults of a biped (its law, the optional loops its description
+    turns on, and its step adjustment), or ""."""
     if not robot.floating_base or robot.sole_size is None:
         return ""
-    from ..walking import StepAdjustment, default_feedback
+    from ..walking import FeedbackGains, StepAdjustment, default_feedback
     from ..walking.stepping import default_stepping
+
+    gains = FeedbackGains.for_robot(robot)
+    values = {name: getattr(gains, name) for name, _, _ in LOOPS}
+    loops = [f"{label} {values[name]:g} {unit}" for name, label, unit in LOOPS if values[name] > 0.0]
 
     stepping = default_stepping(robot)
     if stepping is None:
@@ -43,7 +56,7 @@ def _walking(robot: Robot) -> str:
             if getattr(stepping, f.name) != getattr(default, f.name)
         ]
         steps = "step adjustment" + (f" ({', '.join(changed)})" if changed else "")
-    return f"; walking: {default_feedback(robot)} law, {steps}"
+    return f"; walking: {', '.join([f'{default_feedback(robot)} law', *loops, steps])}"
 
 
 def _parser_robots(sub: _Commands) -> None:
