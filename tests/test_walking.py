@@ -102,20 +102,19 @@ class _RecordingWalker(WalkingCompensator):
 def test_foot_damping_moves_only_the_ankles_and_keeps_the_limits(walks):
     robot, trajectory = walks("g1")
     offsets = tuple(0.01 * np.sin(np.arange(robot.n_joints)))  # rad: the soles near their edges
-    runs = {}
+    runs, added = {}, {}
     for damping in (0.0, 100.0):
         gains = FeedbackGains.for_robot(robot, foot_damping=damping)
         walker = _RecordingWalker(robot, trajectory, gains=gains)
         plant = MujocoPlant(robot, errors=ModelErrors(encoder_offset=offsets))
         runs[damping] = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker, settle=0.0)
         assert not runs[damping].fell
-        added = np.abs(walker.added).max(axis=0)
-        if damping == 0.0:
-            np.testing.assert_array_equal(added, 0.0)
+        added[damping] = np.abs(walker.added).max(axis=0)  # (n,), rad: the largest yield per joint
+    np.testing.assert_array_equal(added[0.0], 0.0)
     limits = jc.JointLimits(robot)
     q_d = runs[100.0].log.q_d
     assert np.all((q_d >= limits.lower - 1e-12) & (q_d <= limits.upper + 1e-12))
-    changed = {robot.joint_names[j] for j in np.flatnonzero(added > 1e-4)}
+    changed = {robot.joint_names[j] for j in np.flatnonzero(added[100.0] > 1e-4)}
     assert changed and all("ankle" in name for name in changed), changed
     assert runs[100.0].edge_fraction <= runs[0.0].edge_fraction
 
