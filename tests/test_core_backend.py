@@ -393,3 +393,40 @@ def test_the_cores_corrections_are_copies() -> None:
     first.dq[:] = 1e3
     np.testing.assert_array_equal(compensator.dq, second.dq)
     assert first.q_d.shape == first.dq.shape == (scara.n_joints,) and first.x_err.shape == (2,)
+
+
+def test_the_core_reads_targets_from_the_tasks_buffers() -> None:
+    """Targets and constraint velocities reach the core through the buffers that the Python tasks
+    write in place (a ``jacomp_core.Feed``): after a step the core's tasks hold what the Python
+    tasks were last given, a rotation target included."""
+    import jacomp_core
+
+    talos = jc.load_robot("talos")
+    com = jc.ComTask(talos, axes="xy")
+    torso = jc.FrameTask(talos, talos.frame("torso"), axes="", angular_axes="xy")
+    right = jc.Constraint(jc.FrameTask(talos, talos.frame("right_sole"), axes="xyz", angular_axes="xyz"))
+    comp = jc.Compensator(talos, [com, torso], [right], support=talos.frame("left_sole"), backend="core")
+    inputs = {
+        "q_t": talos.joints(talos.q0),
+        "v_t": np.zeros(talos.n_joints),
+        "q_a": talos.q0,
+        "v_a": np.zeros(talos.nv),
+    }
+    comp.step(**inputs)
+    rotation = pin.rpy.rpyToMatrix(0.02, -0.03, 0.1)
+    torso.set_target(pin.SE3(rotation, np.zeros(3)), [0.1, 0.2])
+    com.set_target([0.01, -0.02], [0.3, 0.4])
+    right.set_velocity(np.arange(6) * 1e-3)
+    comp.step(**inputs)
+    (_, core_com), (_, core_torso) = comp._core._tasks
+    ((_, core_right),) = comp._core._constraints
+    np.testing.assert_array_equal(core_torso.target_rotation, rotation)
+    np.testing.assert_array_equal(core_torso.target_velocity, [0.1, 0.2])
+    np.testing.assert_array_equal(core_com.target, [0.01, -0.02])
+    np.testing.assert_array_equal(core_com.target_velocity, [0.3, 0.4])
+    np.testing.assert_array_equal(core_right.velocity, np.arange(6) * 1e-3)
+    held = torso.target_rotation  # a copy: the task's own buffer is the one the core reads
+    held[...] = 0.0
+    np.testing.assert_array_equal(torso.target_rotation, rotation)
+    with pytest.raises(ValueError, match="position axes"):
+        jacomp_core.Feed().add_placement(core_torso, np.zeros(2), np.eye(3), np.zeros(2), [3])

@@ -34,6 +34,59 @@ namespace
   }
 
   using Output = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+  using Buffer = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+  using Rotation = nb::ndarray<const double, nb::shape<3, 3>, nb::c_contig, nb::device::cpu>;
+  using VectorMap = Eigen::Map<const Eigen::VectorXd>;
+
+  VectorMap map(const Buffer & buffer) { return VectorMap(buffer.data(), static_cast<Eigen::Index>(buffer.shape(0))); }
+
+  /// NumPy buffers that the Python tasks and constraints write in place (their targets x_d, ẋ_d,
+  /// R_d and velocities c), bound once and read by `step_into` before each step: the sends of one
+  /// sample in one call instead of one per task. The buffers stay alive as long as the feed.
+  struct Feed
+  {
+    struct Target
+    {
+      std::shared_ptr<Task> task;
+      Buffer x_d, xdot_d;
+    };
+    struct Placement
+    {
+      std::shared_ptr<FrameTask> task;
+      Buffer rows, xdot_d; // rows: x_d in the selected rows, the position rows first
+      Rotation rotation;
+      std::vector<int> linear; // the position axes of the selected rows
+    };
+    struct Velocity
+    {
+      std::shared_ptr<Constraint> constraint;
+      Buffer c;
+    };
+    std::vector<Target> targets;
+    std::vector<Placement> placements;
+    std::vector<Velocity> velocities;
+
+    Status send() const
+    {
+      for (const Target & t : targets)
+        if (const Status s = t.task->set_target(map(t.x_d), map(t.xdot_d)); s != Status::OK)
+          return s;
+      for (const Placement & p : placements)
+      {
+        Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+        for (size_t i = 0; i < p.linear.size(); ++i)
+          translation[p.linear[i]] = p.rows.data()[i];
+        const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> rotation(p.rotation.data());
+        if (const Status s = p.task->set_target(pinocchio::SE3(Eigen::Matrix3d(rotation), translation), map(p.xdot_d));
+            s != Status::OK)
+          return s;
+      }
+      for (const Velocity & v : velocities)
+        if (const Status s = v.constraint->set_velocity(map(v.c)); s != Status::OK)
+          return s;
+      return Status::OK;
+    }
+  };
 
   /// One step; on success its correction written into ``out``, a float64 vector of
   /// 4 n + m_t + nq + nv + 3 (q_d, v_d, dq, v_c, x_err, the q_a and v_a it was computed at, then
@@ -41,8 +94,11 @@ namespace
   /// copy of ``out`` (a NumPy export per array costs more than the step).
   Status step_into(
     Compensator & compensator, const Vector & q_t, const Vector & v_t, const Vector & q_a, const Vector & v_a,
-    Output out)
+    Output out, const Feed * feed)
   {
+    if (feed != nullptr)
+      if (const Status sent = feed->send(); sent != Status::OK)
+        return sent;
     const Status status = compensator.step(q_t, v_t, q_a, v_a);
     if (status != Status::OK)
       return status;
@@ -128,6 +184,31 @@ NB_MODULE(_core, m)
     .def_prop_ro("velocity", [](const Constraint & c) { return copy(c.velocity()); })
     .def("set_velocity", &Constraint::set_velocity, "c"_a);
 
+  nb::class_<Feed>(m, "Feed", "Target and velocity buffers read by Compensator.step_into before each step.")
+    .def(nb::init<>())
+    .def("add_target",
+         [](Feed & feed, std::shared_ptr<Task> task, Buffer x_d, Buffer xdot_d) {
+           feed.targets.push_back({std::move(task), x_d, xdot_d});
+         },
+         "task"_a, "x_d"_a.noconvert(), "xdot_d"_a.noconvert())
+    .def("add_placement",
+         [](Feed & feed, std::shared_ptr<FrameTask> task, Buffer rows, Rotation rotation, Buffer xdot_d,
+            std::vector<int> linear) {
+           for (int axis : linear)
+             if (axis < 0 || axis > 2)
+               throw nb::value_error("linear: position axes are 0, 1 or 2");
+           if (rows.shape(0) < linear.size())
+             throw nb::value_error("rows: fewer than the position axes");
+           feed.placements.push_back({std::move(task), rows, xdot_d, rotation, std::move(linear)});
+         },
+         "task"_a, "rows"_a.noconvert(), "rotation"_a.noconvert(), "xdot_d"_a.noconvert(), "linear"_a)
+    .def("add_velocity",
+         [](Feed & feed, std::shared_ptr<Constraint> constraint, Buffer c) {
+           feed.velocities.push_back({std::move(constraint), c});
+         },
+         "constraint"_a, "c"_a.noconvert())
+    .def("send", &Feed::send);
+
   // inverses.hpp, damping.hpp
   nb::class_<Inverse>(m, "Inverse");
   nb::class_<PseudoInverse, Inverse>(m, "PseudoInverse")
@@ -175,7 +256,7 @@ NB_MODULE(_core, m)
     .def("step", &Compensator::step, "q_t"_a.noconvert(), "v_t"_a.noconvert(), "q_a"_a.noconvert(), "v_a"_a.noconvert())
     .def("check", &Compensator::check, "q_t"_a.noconvert(), "v_t"_a.noconvert(), "q_a"_a.noconvert(), "v_a"_a.noconvert())
     .def("step_into", &step_into, "q_t"_a.noconvert(), "v_t"_a.noconvert(), "q_a"_a.noconvert(), "v_a"_a.noconvert(),
-         "out"_a.noconvert())
+         "out"_a.noconvert(), "feed"_a.none() = nb::none())
     .def_prop_ro("failure", &Compensator::failure)
     .def_prop_ro("dq", [](const Compensator & c) { return copy(c.dq()); })
     .def_prop_ro("J", [](const Compensator & c) { return nb::cast(Eigen::MatrixXd(c.stack().J())); })

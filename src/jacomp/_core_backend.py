@@ -6,8 +6,9 @@ no allocation in the step. What stays in Python: the first step's target capture
 own kinematics, so that `Task.target` reads as on the Python path), and the error messages,
 built from the core's status by the Python path's own checks, and the stack's J, rhs, x_err and
 state, which the Python stack computes at the last step's q_a, q̇_a when they are read. Targets and
-constraint velocities are sent to the core at every sample; joint limits and limiter gains are
-read once, at construction.
+constraint velocities are read by the core at every sample, from the buffers that the tasks and
+constraints write in place (a ``jacomp_core.Feed``, bound once); joint limits and limiter gains
+are read once, at construction.
 """
 
 from __future__ import annotations
@@ -89,19 +90,17 @@ class CoreBackend:
             max_magnitude=MAX_MAGNITUDE,
             quaternion_tolerance=QUATERNION_TOLERANCE,
         )
+        # the buffers the tasks and constraints write in place, read by the core before each step:
         # targets as vectors, and as placements (translation, R_d) for the tasks with rotation rows
-        self._targets: list[tuple[Task, jacomp_core.Task]] = []
-        self._placements: list[tuple[FrameTask, jacomp_core.FrameTask, list[int]]] = []
+        self._feed = core.Feed()
         for task, core_task in self._tasks:
-            if (
-                isinstance(task, FrameTask)
-                and task.has_orientation
-                and isinstance(core_task, core.FrameTask)  # always, by _task: for the types
-            ):
-                self._placements.append((task, core_task, [int(r) for r in task.rows if r < 3]))
+            if isinstance(task, FrameTask) and task.has_orientation and isinstance(core_task, core.FrameTask):
+                linear = [int(r) for r in task.rows if r < 3]  # the rows list the position axes first
+                self._feed.add_placement(core_task, task._x_d_rows, task._R_d, task._xdot_d, linear)
             else:
-                self._targets.append((task, core_task))
-        self._translation = np.zeros(3)
+                self._feed.add_target(core_task, task._x_d_rows, task._xdot_d)
+        for constraint, core_constraint in self._constraints:
+            self._feed.add_velocity(core_constraint, constraint._c)
         # the core writes each correction here (step_into): q_d, v_d, Δq, q̇_c, x_err, q_a, v_a and
         # the three scalars
         n = robot.n_joints
@@ -188,13 +187,12 @@ class CoreBackend:
             stack.kinematics(arrays[2])
             stack.capture_targets()
             inputs = arrays
-        self._send()
         try:
             # as given: the core reads float64 vectors without a copy and raises TypeError otherwise
-            status = self.core.step_into(*inputs, self._out)  # type: ignore[arg-type]
+            status = self.core.step_into(*inputs, self._out, self._feed)  # type: ignore[arg-type]
         except TypeError:  # not float64 vectors: convert as the Python path does, then again
             inputs = arrays = self._normalised(inputs)
-            status = self.core.step_into(*arrays, self._out)
+            status = self.core.step_into(*arrays, self._out, self._feed)
         if status is not self._ok:
             if capturing:  # nothing may stay changed: targets captured by this call are released
                 stack.release_targets()
@@ -203,19 +201,6 @@ class CoreBackend:
         condition, v_c_norm, scale = out[-3:].tolist()
         q_d, v_d, dq, v_c, x_err = self._slices[:5]
         return self._correction(out[q_d], out[v_d], out[dq], out[v_c], out[x_err], condition, v_c_norm, scale)
-
-    def _send(self) -> None:
-        """Targets and constraint velocities to the core. The tasks write them in place (their
-        buffers, bound once, are what the Python stack's writers read too), so every sample sends
-        them: a few copies, cheaper than comparing."""
-        for task, core_task in self._targets:
-            core_task.set_target(task._x_d_rows, task._xdot_d)
-        for frame_task, core_frame_task, linear in self._placements:
-            translation = self._translation
-            translation[linear] = frame_task._x_d_rows[: len(linear)]
-            core_frame_task.set_target_placement(frame_task.target_rotation, translation, frame_task._xdot_d)
-        for constraint, core_constraint in self._constraints:
-            core_constraint.set_velocity(constraint._c)
 
     def _normalised(self, inputs: Inputs) -> Arrays:
         compensator = self._compensator

@@ -65,9 +65,8 @@ class FrameTask(Task):
 
     @property
     def target_rotation(self) -> NDArray[np.float64]:
-        """R_d (3, 3), the target rotation (identity until set or captured); the array itself,
-        replaced (not modified) by `set_target` and a capture."""
-        return self._R_d
+        """R_d (3, 3), the target rotation (identity until set or captured), a copy."""
+        return self._R_d.copy()
 
     def value(self, data: pin.Data) -> NDArray[np.float64]:
         """[position (3,), rotation vector log3(R) (3,)] of the frame in the world."""
@@ -77,14 +76,14 @@ class FrameTask(Task):
     def capture_target(self, data: pin.Data) -> None:
         """Hold the frame's current placement: its position and, for angular rows, its rotation."""
         super().capture_target(data)
-        self._R_d = data.oMf[self.frame_id].rotation.copy()
+        self._R_d[...] = data.oMf[self.frame_id].rotation  # in place: the core's feed reads it
 
     def set_target(self, x_d: ArrayLike | pin.SE3, xdot_d: ArrayLike | None = None) -> None:
         """x_d: the selected position coordinates (m,), or a full target pose as ``pin.SE3``."""
         if isinstance(x_d, pin.SE3):
             full = np.concatenate([x_d.translation, pin.log3(x_d.rotation)])
             super().set_target(full[self.rows], xdot_d)
-            self._R_d = x_d.rotation.copy()
+            self._R_d[...] = x_d.rotation
             return
         if self.has_orientation:
             raise InvalidAxes(f"{self.frame}: a task with angular rows takes its target as a pin.SE3")
