@@ -13,7 +13,9 @@ preallocated LLT, integration), without the compensator's checks, condition esti
 Issue 10's bars are absolute times measured against a floor of 3.5 µs on its machine: the Talos
 CoM + sole case within 4.3 µs from C++ (1.23 floors) and 8 µs from Python (2.29 floors), scara4
 within 1 µs from C++. They are judged here in floors of the same run, so that a slower or shared
-machine does not move them. Kinem.: Pinocchio's kinematics alone, from Python.
+machine does not move them. Kinem.: Pinocchio's kinematics alone, from Python. Pink: the
+baseline issue 10 names, Pink's ``solve_ik`` on the same tasks in this process (the Talos cases;
+``pip install -e '.[bench]'``, which ``make bench`` does).
 """
 
 from __future__ import annotations
@@ -55,6 +57,48 @@ def median_us(fn: Callable[[], object], runs: int, batch: int = 50) -> float:
     return statistics.median(samples)
 
 
+PINK_CASES = {
+    "talos CoM": ("xyz", "frame"),
+    "talos double": ("xy", "constraint"),
+}
+"""Pink's equivalent of a case: the CoM axes, and the right sole as a position task or a 6-D
+constraint; the left sole is a 6-D constraint (the support), as in the compensator."""
+
+
+def pink_step_us(robot: jc.Robot, key: str, q_a: np.ndarray, runs: int) -> float | None:
+    """Pink's ``solve_ik`` (quadprog, its default configuration and velocity limits) on the same
+    problem, kinematics update included, µs; None without Pink (pip install pin-pink
+    "qpsolvers[quadprog]") or for a case without an equivalent."""
+    try:
+        import pink
+        from pink.tasks import ComTask, FrameTask
+    except ImportError:
+        return None
+    if key not in PINK_CASES:
+        return None
+    axes, right_as = PINK_CASES[key]
+    model = robot.model
+    q = q_a.copy()  # Pink refuses a configuration beyond the joint limits
+    q[robot.idx_q] = np.clip(
+        q[robot.idx_q], model.lowerPositionLimit[robot.idx_q], model.upperPositionLimit[robot.idx_q]
+    )
+    configuration = pink.Configuration(model, model.createData(), q)
+    left = FrameTask(robot.frame("left_sole"), position_cost=1.0, orientation_cost=1.0)
+    right = FrameTask(
+        robot.frame("right_sole"), position_cost=1.0, orientation_cost=0.0 if right_as == "frame" else 1.0
+    )
+    com = ComTask(cost=[1.0 if a in axes else 0.0 for a in "xyz"])
+    tasks, constraints = ([com, right], [left]) if right_as == "frame" else ([com], [left, right])
+    for task in (*tasks, *constraints):
+        task.set_target_from_configuration(configuration)
+
+    def step() -> np.ndarray:
+        configuration.update(q)
+        return pink.solve_ik(configuration, tasks, jc.DEFAULT_T, solver="quadprog", constraints=constraints)
+
+    return median_us(step, runs)
+
+
 def cases() -> dict[str, tuple[str, jc.Robot, Callable[[str], jc.Compensator], list[str]]]:
     """name -> (bar key, robot, compensator for a backend, the same tasks for the C++ benchmark)."""
     scara = jc.load_robot("scara4")
@@ -82,7 +126,7 @@ def cases() -> dict[str, tuple[str, jc.Robot, Callable[[str], jc.Compensator], l
             ["support left_sole_link", "com xyz", "frame right_sole_link xyz"],
         ),
         "talos: CoM (x, y), right sole held (6-D), left sole support": (
-            "",
+            "talos double",
             talos,
             talos_double,
             ["support left_sole_link", "com xy", "constraint right_sole_link xyz xyz"],
@@ -126,7 +170,7 @@ def main() -> None:
     print(f"jacomp {jc.__version__}: one compensator step, median of {args.runs} calls, µs of CPU time")
     if jacomp_core is None:
         print("(jacomp_core is not installed: the Python path only; pip install --no-build-isolation ./cpp)")
-    columns = ("python", "core (Py)", "C++", "floor")
+    columns = ("python", "core (Py)", "C++", "floor", "Pink")
     print(f"{'case':<66} {'rows':>4} " + " ".join(f"{c:>9}" for c in columns) + f" {'kinem.':>7}  bars")
     talos_floor, rows = None, []
     for name, (bar_key, robot, make, lines) in cases().items():
@@ -149,6 +193,9 @@ def main() -> None:
             times["C++"], times["floor"] = ((a + b) / 2 for a, b in zip(before, after))
             if bar_key == "talos CoM":
                 talos_floor = times["floor"]
+        pink = pink_step_us(robot, bar_key, q_a, args.runs // 10)  # milliseconds a call: fewer calls
+        if pink is not None:
+            times["Pink"] = pink
         rows.append((name, bar_key, comp.stack.m, times, kinematics))
     for name, bar_key, m, times, kinematics in rows:  # the bars in the Talos floor: all measured first
         cells = " ".join(f"{times[c]:9.2f}" if c in times else f"{'-':>9}" for c in columns)
@@ -156,7 +203,19 @@ def main() -> None:
     print("python: the Python path (the reference); core (Py): backend='core', the C++ core behind the")
     print("same Python API; C++: the core called from C++; floor: the same rows with Pinocchio and Eigen")
     print("alone, in the C++ process; kinem.: Pinocchio's kinematics from Python. Bars: issue 10's in")
-    print(f"floors of the Talos case (its {ISSUE_FLOOR} µs), measured/bar (<= 1 meets it).")
+    print(
+        f"floors of the Talos case (its {ISSUE_FLOOR} µs), measured/bar (<= 1 meets it). Pink: its solve_ik"
+    )
+    print(
+        "(quadprog) on the same tasks, the left sole a constraint, kinematics included ('-': not installed,"
+    )
+    print('pip install pin-pink "qpsolvers[quadprog]").')
+    for name, _, _, times, _ in rows:
+        if "Pink" in times:
+            ratios = ", ".join(
+                f"{c} {times['Pink'] / times[c]:.1f}x" for c in ("python", "core (Py)", "C++") if c in times
+            )
+            print(f"Pink / jacomp, {name.split(':')[1].strip()}: {ratios}")
 
 
 def bars(key: str, times: dict[str, float], floor: float | None) -> str:
