@@ -93,12 +93,13 @@ namespace
   /// condition, v_c_norm, scale): one call per sample from Python, whose arrays are views of one
   /// copy of ``out`` (a NumPy export per array costs more than the step).
   Status step_into(
-    Compensator & compensator, const Vector & q_t, const Vector & v_t, const Vector & q_a, const Vector & v_a,
-    Output out, const Feed * feed)
+    Compensator & compensator, const Buffer & q_t_in, const Buffer & v_t_in, const Buffer & q_a_in,
+    const Buffer & v_a_in, Output out, const Feed * feed)
   {
     if (feed != nullptr)
       if (const Status sent = feed->send(); sent != Status::OK)
         return sent;
+    const VectorMap q_t = map(q_t_in), v_t = map(v_t_in), q_a = map(q_a_in), v_a = map(v_a_in);
     const Status status = compensator.step(q_t, v_t, q_a, v_a);
     if (status != Status::OK)
       return status;

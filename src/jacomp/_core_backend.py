@@ -107,6 +107,7 @@ class CoreBackend:
         bounds = np.cumsum([0, n, n, n, n, stack.m_t, robot.nq, robot.nv])
         self._out = np.empty(int(bounds[-1]) + 3)
         self._slices = tuple(slice(int(a), int(b)) for a, b in itertools.pairwise(bounds))
+        self._step_into = self.core.step_into  # bound once: the step is a few µs
         self._last: NDArray[np.float64] | None = None  # the copy of out of the last step, until read
 
     def _task(self, task: Task) -> jacomp_core.Task:
@@ -175,8 +176,7 @@ class CoreBackend:
 
     def step(self, q_t: ArrayLike, v_t: ArrayLike, q_a: ArrayLike, v_a: ArrayLike) -> Correction:
         """One sample on the core; the same result, and the same errors, as the Python path."""
-        compensator = self._compensator
-        stack = compensator._stack
+        stack = self._compensator._stack
         capturing = not stack.targets_ready
         inputs: Inputs = (q_t, v_t, q_a, v_a)
         if capturing:  # the stack's own kinematics capture the targets, as on the Python path
@@ -189,10 +189,10 @@ class CoreBackend:
             inputs = arrays
         try:
             # as given: the core reads float64 vectors without a copy and raises TypeError otherwise
-            status = self.core.step_into(*inputs, self._out, self._feed)  # type: ignore[arg-type]
+            status = self._step_into(*inputs, self._out, self._feed)  # type: ignore[arg-type]
         except TypeError:  # not float64 vectors: convert as the Python path does, then again
             inputs = arrays = self._normalised(inputs)
-            status = self.core.step_into(*arrays, self._out, self._feed)
+            status = self._step_into(*arrays, self._out, self._feed)
         if status is not self._ok:
             if capturing:  # nothing may stay changed: targets captured by this call are released
                 stack.release_targets()
