@@ -55,7 +55,8 @@ docs: $(STAMP)
 	$(BIN)/mkdocs build --strict --quiet
 
 bench: $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[bench]'
+	@# Pink, the benchmark's baseline (the bench extra), once
+	$(BIN)/python -c 'import pink, qpsolvers' 2>/dev/null || $(BIN)/python -m pip install --quiet -e '.[bench]'
 	$(BIN)/python benchmarks/step.py
 
 clean:

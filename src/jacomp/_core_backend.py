@@ -94,6 +94,7 @@ class CoreBackend:
         # targets as vectors, and as placements (translation, R_d) for the tasks with rotation rows
         self._feed = core.Feed()
         for task, core_task in self._tasks:
+            # (the core task of a FrameTask is always a core.FrameTask, by _task: for the types)
             if isinstance(task, FrameTask) and task.has_orientation and isinstance(core_task, core.FrameTask):
                 linear = [int(r) for r in task.rows if r < 3]  # the rows list the position axes first
                 self._feed.add_placement(core_task, task._x_d_rows, task._R_d, task._xdot_d, linear)
