@@ -181,9 +181,10 @@ def test_the_other_sole_follows_its_planned_motion(biped_run):
             pin.framesForwardKinematics(model, data, q)
             return data.oMf[ids[stance]].actInv(data.oMf[ids[1 - stance]]).translation
 
-        q_d = q_plan[k].copy()
+        planned = q_plan[int(log.walk.plan_sample[k])]  # the plan's sample the command followed
+        q_d = planned.copy()
         q_d[robot.idx_q] = log.q_d[k]
-        worst = max(worst, float(np.linalg.norm(relative(q_d) - relative(q_plan[k]))))
+        worst = max(worst, float(np.linalg.norm(relative(q_d) - relative(planned))))
     assert worst < 1e-3  # m: the correction moves the CoM, not the swing foot
 
 
@@ -458,9 +459,10 @@ def test_a_pushed_talos_steps_out_where_open_loop_falls(tmp_path):
     # but in the stance that takes the push itself (42 mm, and a roll of 8° onto its edge)
     robot, log = jc.load_robot("talos"), result.compensated.log
     plan = WalkPlan.of(result.trajectory)
-    for side, contact in zip(("left", "right"), plan.contact):
+    # the plan's contacts at the sample each command followed: its feet land early and it catches up
+    for side, contact in zip(("left", "right"), plan.contact[:, log.walk.plan_sample.astype(int)]):
         placements = [robot.frame_placement(q, robot.frame(f"{side}_sole")) for q in log.configurations]
-        edges = np.flatnonzero(np.diff(np.r_[0, contact[: len(log)].astype(int), 0]))
+        edges = np.flatnonzero(np.diff(np.r_[0, contact.astype(int), 0]))
         for start, end in zip(edges[::2], edges[1::2]):
             landed = min(start + 10, end - 1)
             tilt = math.degrees(math.acos(min(1.0, placements[landed].rotation[2, 2])))
@@ -543,6 +545,59 @@ def test_no_step_adjustment_without_a_disturbance(walks):
     assert offset.max() < 2e-3  # m: the dead band holds it at (nearly) zero on a nominal walk
 
 
+def test_the_plan_keeps_the_loops_clock_without_a_disturbance(biped_run):
+    """biped17's feet land on time on a nominal walk: its plan catches up by one sample at most."""
+    _, _, walker, result = biped_run
+    assert walker.stepping is not None and walker.stepping.catch_up == 2  # biped17's default catches up
+    n = min(len(result.log), len(walker.plan))
+    lead = result.log.walk.plan_sample[:n] - np.arange(n)
+    assert lead.min() == 0 and lead.max() <= 1
+
+
+@pytest.mark.slow
+def test_the_plan_catches_up_with_an_early_touchdown():
+    """Pushed forward at 0.6 m/s in mid single support, biped17's swing foot lands early: with
+    `StepAdjustment.catch_up` the plan plays two samples per sample from that load to its own
+    touchdown and the walk goes on; without, the plan keeps the foot in the air and the walk falls."""
+    robot = jc.load_robot("biped17")
+    trajectory = generate_gait(robot, GaitParameters(steps=4, length=0.06)).trajectory
+    plan = WalkPlan.of(trajectory)
+    time = float(plan.single_support_midpoints()[1] * plan.T)
+    mass = pin.computeTotalMass(robot.model)
+    plant = MujocoPlant(
+        robot, errors=ModelErrors(pushes=(Push.from_velocity(time=time, delta_v=(0.6, 0, 0), mass=mass),))
+    )
+    runs = {
+        catch_up: play(
+            robot,
+            trajectory,
+            JointPD(robot),
+            plant=plant,
+            walker=WalkingCompensator(
+                robot, trajectory, stepping=StepAdjustment(gain=0.8, catch_up=catch_up)
+            ),
+        )
+        for catch_up in (0, 2)
+    }
+    assert runs[0].fell and not runs[2].fell
+    log = runs[2].log
+    sample = log.walk.plan_sample.astype(int)
+    rate = np.diff(sample)
+    assert set(np.unique(rate)) <= {0, 1, 2}
+    before = log.t <= time
+    assert (sample[before] - np.flatnonzero(before)).max() <= 1  # on time (within a sample) until the push
+    lead = (sample - np.arange(len(sample))).max() * plan.T
+    assert 0.04 < lead < 0.3  # s: the plan ran ahead by what the foot landed early
+    # every catch-up ends on a touchdown of the plan (both soles in contact, one not the sample
+    # before), reached by its last double step or the single step after it
+    both = plan.contact.all(axis=0)
+    touchdowns = set(np.flatnonzero(both[1:] & ~both[:-1]) + 1)
+    ends = np.flatnonzero((rate[:-1] == 2) & (rate[1:] != 2)) + 1
+    assert len(ends) >= 1
+    for end in ends:
+        assert {sample[end], sample[end + 1]} & touchdowns, log.t[end]
+
+
 @pytest.mark.slow
 def test_a_slope_is_not_stepped_on(walks):
     """A slope's steady DCM offset is the learnt CoM offset's to absorb, not the steps'."""
@@ -559,10 +614,11 @@ def test_a_slope_is_not_stepped_on(walks):
 
 def test_stepping_from_the_description_and_its_overrides(walks, tmp_path):
     robot, trajectory = walks("biped17")
-    assert WalkingCompensator(robot, trajectory).stepping == StepAdjustment(gain=0.8)  # its own table
+    own = StepAdjustment(gain=0.8, catch_up=2)
+    assert WalkingCompensator(robot, trajectory).stepping == own  # its own table
     source = jc.models.description._data_dir() / "biped17.toml"
     text = source.read_text().replace('urdf = "biped17.urdf"', f'urdf = "{source.parent / "biped17.urdf"}"')
-    text = text.replace("stepping = {gain = 0.8}\n", "")
+    text = text.replace("stepping = {gain = 0.8, catch_up = 2}\n", "")
     path = tmp_path / "biped.toml"
     path.write_text(text)
     robot = jc.load_robot(path)
@@ -587,6 +643,10 @@ def test_stepping_from_the_description_and_its_overrides(walks, tmp_path):
     for table, message in (
         ("{forwards = 0.1}", r"unknown \[walking.stepping\] field forwards; valid: gain, lateral_gain"),
         ("{horizon = 2.0}", r"\[walking.stepping\]: step adjustment horizon must be in \[0, 1\]"),
+        (
+            "{catch_up = 1.5}",
+            r"\[walking.stepping\]: step adjustment catch_up must be a whole number in \[0, 10\]",
+        ),
     ):
         path.write_text(text.replace("[walking]", f"[walking]\nstepping = {table}"))
         with pytest.raises(jc.RobotModelError, match=message):

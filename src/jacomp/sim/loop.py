@@ -42,7 +42,8 @@ class ContactLog(NamedTuple):
 
 class WalkLog(NamedTuple):
     """The walking compensator's plan, estimate and reference per sample, in the estimate's world
-    frame: (N, 2) each in m, but ``support`` (N,) (0 left, 1 right) and ``base_est`` (N, 3)."""
+    frame: (N, 2) each in m, but ``support`` (N,) (0 left, 1 right), ``base_est`` (N, 3) and
+    ``plan_sample`` (N,), the plan's sample each command follows."""
 
     support: NDArray[np.float64]
     com_plan: NDArray[np.float64]
@@ -56,9 +57,12 @@ class WalkLog(NamedTuple):
     offset: NDArray[np.float64]
     base_est: NDArray[np.float64]
     swing_offset: NDArray[np.float64]
+    plan_sample: NDArray[np.float64]
 
 
-_WALK_WIDTHS = tuple(3 if name == "base_est" else 1 if name == "support" else 2 for name in WalkLog._fields)
+_WALK_WIDTHS = tuple(
+    3 if name == "base_est" else 1 if name in ("support", "plan_sample") else 2 for name in WalkLog._fields
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,7 +233,7 @@ def simulate(
     ``sensors`` (default: noise-free `Sensors` of the plant) and adds the columns of its plan,
     estimate and reference: ``support``, ``com_plan_*``, ``com_est_*``, ``com_ref_*``,
     ``zmp_plan_*``, ``zmp_meas_*``, ``zmp_cmd_*``, ``dcm_*``, ``dcm_plan_*``, ``offset_*``,
-    ``base_est_*`` and ``swing_offset_*`` (m), with its task errors, ``condition`` and
+    ``base_est_*``, ``swing_offset_*`` (m) and ``plan_sample``, with its task errors, ``condition`` and
     ``v_c_norm``.
     """
     robot = plant.robot
@@ -401,4 +405,5 @@ def _walk_row(step: WalkCorrection) -> list[float]:
         *reference.offset,
         *state.q[:3],
         *step.swing_offset,
+        float(step.plan_sample),
     ]

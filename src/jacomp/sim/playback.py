@@ -69,8 +69,8 @@ class Playback(NamedTuple):
     settle: float = 0.0
     """Time the servos held the first configuration before the walk, s (`SETTLE_TIME`)."""
     com_error_max: float = math.nan
-    """Largest horizontal distance between the plant's true CoM and the plan's CoM, m (NaN
-    without a plan)."""
+    """Largest horizontal distance between the plant's true CoM and the plan's CoM at the sample
+    each command followed (`jacomp.sim.WalkLog.plan_sample`), m (NaN without a plan)."""
     base_error_final: float = math.nan
     """Horizontal distance between the final base position and the planned one, m."""
 
@@ -193,8 +193,9 @@ def play(
         done = len(log)
         if {"plan_com_x", "plan_com_y"} <= set(trajectory.plan):
             planned = np.column_stack([trajectory.plan["plan_com_x"], trajectory.plan["plan_com_y"]])
-            true = log.com[:, :2]
-            com_error = float(np.linalg.norm(true - planned[:done], axis=1).max())
+            # against the plan's sample each command followed (ahead once a walker caught up)
+            followed = np.arange(done) if log.walk is None else log.walk.plan_sample.astype(int)
+            com_error = float(np.linalg.norm(log.com[:, :2] - planned[followed], axis=1).max())
         if trajectory.base is not None:
             base_error = float(np.linalg.norm(q[:2] - trajectory.base[done - 1, :2]))
     return Playback(

@@ -89,6 +89,9 @@ class WalkCorrection(NamedTuple):
     swing_offset: NDArray[np.float64]
     """Offset of the other sole's target from its plan, stance sole frame (2,), m (the swing leg
     moved outward, or a step adjusted)."""
+    plan_sample: int
+    """The plan's sample this command follows: the loop's own, or ahead of it once the plan has
+    caught up with an early touchdown (`StepAdjustment.catch_up`)."""
 
 
 class WalkingCompensator:
@@ -200,6 +203,9 @@ class WalkingCompensator:
         self._reset_stepping()
         self._carry_decay = math.exp(-self.T / CARRY_TIME)
         self._sole_width = robot.sole_size[1] if robot.sole_size is not None else 0.0
+        ordered = trajectory.for_robot(robot)  # q_t, q̇_t of the plan's sample once it runs ahead
+        self._q_plan, self._v_plan = ordered.q, ordered.velocities()
+        self._touchdown = _touchdowns(self.plan)
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -230,13 +236,21 @@ class WalkingCompensator:
         self._dcm_error, self._commanded_previous, self._dcm_stance = np.zeros(2), np.zeros(2), -1
         self._dcm_steady = np.zeros(2)
         self._carry_shift = np.zeros(2)
+        self._lead, self._catching, self._loaded = 0, -1, np.zeros(2, dtype=bool)
 
     def step(
         self, k: int, *, q_t: NDArray[np.float64], v_t: NDArray[np.float64], measurement: Measurement
     ) -> WalkCorrection:
-        """The command at sample k of the plan for the precalculated q_t, q̇_t and a measurement."""
+        """The command at sample k of the plan for the precalculated q_t, q̇_t and a measurement.
+
+        Once a swing foot has landed early and the plan caught up (`StepAdjustment.catch_up`),
+        the plan's sample is ahead of k, and q_t, q̇_t are the walker's trajectory's there (q̇_t
+        times the plan's rate while it catches up): `WalkCorrection.plan_sample` says which."""
         plan = self.plan
-        k = min(k, len(plan) - 1)
+        k, rate = self._clock(k)
+        if self._lead:
+            q_t = self._q_plan[k]
+            v_t = rate * self._v_plan[k]
         stance = int(plan.support[k])
         switched = stance != self._stance
         if switched:  # hand Δq over: q_d is continuous across the switch
@@ -286,6 +300,7 @@ class WalkingCompensator:
         outward = np.array([offset[0], offset[1], 0.0])
         swing = 1 - stance if np.isfinite(self._swing_progress[k]) else None
         loaded = state.normal_force > self._loaded_force
+        self._loaded = loaded
         tilt_rate = self._landing.update(state.soles, swing=swing, loaded=loaded)
         error = self._relative_error(
             stance, q_t, commanded_other, state.soles[stance], outward, self._landing.value
@@ -315,7 +330,29 @@ class WalkingCompensator:
             dcm,
             dcm_plan,
             offset,
+            k,
         )
+
+    def _clock(self, k: int) -> tuple[int, float]:
+        """The plan's sample for loop sample k and the plan's rate: ahead of the loop's clock
+        after a swing foot bore weight before its touchdown (`StepAdjustment.catch_up`)."""
+        stepping, last = self.stepping, len(self.plan) - 1
+        j = min(k + self._lead, last)
+        if stepping is None or stepping.catch_up <= 1:
+            return j, 1.0
+        progress = self._swing_progress[j]
+        if self._catching < 0 and np.isfinite(progress) and progress >= 0.5:
+            swing = 1 - int(self.plan.support[j])
+            if self._loaded[swing]:
+                self._catching = int(self._touchdown[j])
+        if self._catching >= 0:
+            extra = min(int(stepping.catch_up) - 1, self._catching - j)
+            self._lead += extra
+            j = min(k + self._lead, last)
+            if j >= self._catching:
+                self._catching = -1
+            return j, float(extra + 1)
+        return j, 1.0
 
     def _swing_offset(
         self, stance: int, k: int, dcm_error: NDArray[np.float64], stance_sole: pin.SE3
@@ -445,6 +482,25 @@ def _single_supports(plan: WalkPlan) -> tuple[NDArray[np.float64], ...]:
         landing[k:end] = _turn(plan.soles[1 - stance, touchdown, :2] - np.array([x, y]), -yaw)
         k = end
     return progress, remaining, landing
+
+
+def _touchdowns(plan: WalkPlan) -> NDArray[np.intp]:
+    """Per sample of each single support, the sample of its touchdown (the next double support's
+    first); -1 elsewhere."""
+    n = len(plan)
+    touchdown = np.full(n, -1, dtype=np.intp)
+    single = ~np.all(plan.contact, axis=0)
+    k = 0
+    while k < n:
+        if not single[k]:
+            k += 1
+            continue
+        end = k
+        while end < n and single[end]:
+            end += 1
+        touchdown[k:end] = min(end, n - 1)
+        k = end
+    return touchdown
 
 
 def _heading(placement: pin.SE3) -> float:

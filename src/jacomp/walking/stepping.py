@@ -18,6 +18,11 @@ After an adjusted landing the offset is carried over to the next stance: seen fr
 foot, the old one is at -o from its plan, and the next swing brings it back to 0, so the
 following footsteps of the plan shift with the adjusted one (the compensator's targets, carried
 onto the measured stance sole, shift with them).
+
+A pushed swing foot also lands early, while the plan still has it in the air and the other foot
+as the stance: with ``catch_up`` the plan's clock then runs that many samples per control sample
+until the plan's touchdown, and the walk goes on in step with its contacts (event-based phase
+switching, as walking controllers switch on contact detection).
 """
 
 from __future__ import annotations
@@ -80,6 +85,11 @@ class StepAdjustment:
     """Time constant, s, of the steady part of the DCM disturbance, which is not stepped on (0:
     step on all of it): a slope's or an encoder offset's constant DCM offset would shift every
     step, while the learnt CoM offset of the feedback law is what absorbs it."""
+    catch_up: float = 0
+    """When a swing sole bears weight before its plan's touchdown (past half its swing), the plan
+    plays this many samples per control sample until it reaches that touchdown (a whole number;
+    0 or 1: never): a foot pushed down early would otherwise walk on a plan that still has it in
+    the air."""
 
     def __post_init__(self) -> None:
         for name in ("dead_band", "forward", "outward", "inward", "gap"):
@@ -92,6 +102,12 @@ class StepAdjustment:
         for name in ("horizon", "lateral_horizon"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise InvalidParameter(f"step adjustment {name} must be in [0, 1], got {getattr(self, name)}")
+        catch_up = self.catch_up
+        if isinstance(catch_up, bool) or not isinstance(catch_up, (int, float)) or catch_up not in range(11):
+            raise InvalidParameter(
+                f"step adjustment catch_up must be a whole number in [0, 10], got {catch_up!r}"
+            )
+        object.__setattr__(self, "catch_up", int(catch_up))
         if not 0.0 <= self.freeze < 1.0:
             raise InvalidParameter(f"step adjustment freeze must be in [0, 1), got {self.freeze}")
 
