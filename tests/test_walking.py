@@ -455,8 +455,8 @@ def test_a_pushed_talos_steps_out_where_open_loop_falls(tmp_path):
     assert np.abs(before[:, 1]).max() < 0.02  # the unpushed steps stay within 2 cm of the plan sideways
     assert after[:, 1].min() < -0.04  # pushed to the right, the swing foot lands 4 cm or more further right
     # the soles on the ground: flat within 4° from 40 ms after each planned touchdown (the first
-    # landing after the push measured 3.5°, the others at most 1.6°), and no sliding (< 1 cm)
-    # but in the stance that takes the push itself (42 mm, and a roll of 8° onto its edge)
+    # landing after the push measured 3.4°, the others at most 1.5°), and no sliding (< 1 cm;
+    # 9 mm at most) but in the stance that takes the push itself (29 mm, and a roll of 6° onto its edge)
     robot, log = jc.load_robot("talos"), result.compensated.log
     plan = WalkPlan.of(result.trajectory)
     # the plan's contacts at the sample each command followed: its feet land early and it catches up
