@@ -192,7 +192,9 @@ class WalkingCompensator:
         travel = np.linalg.norm(self.plan.com[:, :2] - self.plan.com[0, :2], axis=1)  # (N,), m
         moved = np.flatnonzero(travel > STILL_DISTANCE)
         self._first_motion = min(int(moved[0]) if moved.size else len(self.plan), self._first_step)
-        self._swing_progress, self._swing_remaining, self._planned_landing = _single_supports(self.plan)
+        self._swing_progress, self._swing_remaining, self._planned_landing, self._touchdown = (
+            _single_supports(self.plan)
+        )
         self._swing = SwingOffset()
         self._landing = LandingAttitude(gain=self.gains.landing_gain, T=self.T)
         damping = self.gains.foot_damping
@@ -205,7 +207,6 @@ class WalkingCompensator:
         self._sole_width = robot.sole_size[1] if robot.sole_size is not None else 0.0
         ordered = trajectory.for_robot(robot)  # q_t, q̇_t of the plan's sample once it runs ahead
         self._q_plan, self._v_plan = ordered.q, ordered.velocities()
-        self._touchdown = _touchdowns(self.plan)
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -459,12 +460,16 @@ class WalkingCompensator:
         return stance_sole.actInv(other)
 
 
-def _single_supports(plan: WalkPlan) -> tuple[NDArray[np.float64], ...]:
-    """Per sample of each single support: progress τ in [0, 1), time left to touchdown (s), and
-    the other sole's planned landing relative to the stance sole in its frame (2,); NaN elsewhere."""
+def _single_supports(
+    plan: WalkPlan,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.intp]]:
+    """Per sample of each single support: progress τ in [0, 1), time left to touchdown (s), the
+    other sole's planned landing relative to the stance sole in its frame (2,), NaN elsewhere;
+    and the touchdown's sample (the next double support's first), -1 elsewhere."""
     n = len(plan)
     progress, remaining = np.full(n, np.nan), np.full(n, np.nan)
     landing = np.full((n, 2), np.nan)
+    touchdowns = np.full(n, -1, dtype=np.intp)
     single = ~np.all(plan.contact, axis=0)
     k = 0
     while k < n:
@@ -478,29 +483,11 @@ def _single_supports(plan: WalkPlan) -> tuple[NDArray[np.float64], ...]:
         remaining[k:end] = (end - np.arange(k, end)) * plan.T
         stance = int(plan.support[k])
         touchdown = min(end, n - 1)
+        touchdowns[k:end] = touchdown
         x, y, _, yaw = plan.soles[stance, touchdown]
         landing[k:end] = _turn(plan.soles[1 - stance, touchdown, :2] - np.array([x, y]), -yaw)
         k = end
-    return progress, remaining, landing
-
-
-def _touchdowns(plan: WalkPlan) -> NDArray[np.intp]:
-    """Per sample of each single support, the sample of its touchdown (the next double support's
-    first); -1 elsewhere."""
-    n = len(plan)
-    touchdown = np.full(n, -1, dtype=np.intp)
-    single = ~np.all(plan.contact, axis=0)
-    k = 0
-    while k < n:
-        if not single[k]:
-            k += 1
-            continue
-        end = k
-        while end < n and single[end]:
-            end += 1
-        touchdown[k:end] = min(end, n - 1)
-        k = end
-    return touchdown
+    return progress, remaining, landing, touchdowns
 
 
 def _heading(placement: pin.SE3) -> float:
