@@ -545,13 +545,17 @@ def test_no_step_adjustment_without_a_disturbance(walks):
     assert offset.max() < 2e-3  # m: the dead band holds it at (nearly) zero on a nominal walk
 
 
-def test_the_plan_keeps_the_loops_clock_without_a_disturbance(biped_run):
-    """biped17's feet land on time on a nominal walk: its plan catches up by one sample at most."""
-    _, _, walker, result = biped_run
-    assert walker.stepping is not None and walker.stepping.catch_up == 2  # biped17's default catches up
-    n = min(len(result.log), len(walker.plan))
-    lead = result.log.walk.plan_sample[:n] - np.arange(n)
-    assert lead.min() == 0 and lead.max() <= 1
+@pytest.mark.slow
+def test_the_plan_keeps_the_loops_clock_without_a_disturbance(walks):
+    """biped17's feet land on time on a nominal walk: catching up moves its plan by one sample at
+    most, and without catch-up the plan is the loop's clock."""
+    robot, trajectory = walks("biped17")
+    for catch_up, most in ((0, 0), (2, 1)):
+        walker = WalkingCompensator(robot, trajectory, stepping=StepAdjustment(gain=0.8, catch_up=catch_up))
+        log = play(robot, trajectory, JointPD(robot), walker=walker).log
+        n = min(len(log), len(walker.plan))
+        lead = log.walk.plan_sample[:n] - np.arange(n)
+        assert lead.min() == 0 and lead.max() == most, catch_up
 
 
 @pytest.mark.slow
@@ -614,11 +618,10 @@ def test_a_slope_is_not_stepped_on(walks):
 
 def test_stepping_from_the_description_and_its_overrides(walks, tmp_path):
     robot, trajectory = walks("biped17")
-    own = StepAdjustment(gain=0.8, catch_up=2)
-    assert WalkingCompensator(robot, trajectory).stepping == own  # its own table
+    assert WalkingCompensator(robot, trajectory).stepping == StepAdjustment(gain=0.8)  # its own table
     source = jc.models.description._data_dir() / "biped17.toml"
     text = source.read_text().replace('urdf = "biped17.urdf"', f'urdf = "{source.parent / "biped17.urdf"}"')
-    text = text.replace("stepping = {gain = 0.8, catch_up = 2}\n", "")
+    text = text.replace("stepping = {gain = 0.8}\n", "")
     path = tmp_path / "biped.toml"
     path.write_text(text)
     robot = jc.load_robot(path)
