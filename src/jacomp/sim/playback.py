@@ -70,7 +70,7 @@ class Playback(NamedTuple):
     """Time the servos held the first configuration before the walk, s (`SETTLE_TIME`)."""
     com_error_max: float = math.nan
     """Largest horizontal distance between the plant's true CoM and the plan's CoM at the sample
-    each command followed (`jacomp.sim.WalkLog.plan_sample`), m (NaN without a plan)."""
+    each command followed (`jacomp.sim.loop.WalkLog.plan_sample`), m (NaN without a plan)."""
     base_error_final: float = math.nan
     """Horizontal distance between the final base position and the planned one, m."""
 
