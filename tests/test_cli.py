@@ -63,9 +63,9 @@ def test_robots_lists_the_builtins(capsys):
     lines = [line for line in out.splitlines() if "walking: " in line]
     walking = {line.split()[0]: line.split("walking: ")[-1] for line in lines}
     assert walking == {
-        "biped17": "com law, step adjustment (gain = 0.8)",
+        "biped17": "com law, step adjustment (gain = 0.7, catch_up = 2)",
         "talos": "zmp law, body attitude K_A 1 1/s, landing attitude K_L 5 1/s, "
-        "step adjustment (catch_up = 2)",
+        "step adjustment (gain = 0.5, catch_up = 2)",
         "g1": "com law, body attitude K_A 1 1/s, landing attitude K_L 5 1/s, foot damping D 300 N m s/rad, "
         "step adjustment (gain = 0.5)",
     }
