@@ -636,7 +636,8 @@ def test_a_slope_is_not_stepped_on(walks):
 
 def test_stepping_from_the_description_and_its_overrides(walks, tmp_path):
     robot, trajectory = walks("biped17")
-    assert WalkingCompensator(robot, trajectory).stepping == StepAdjustment(gain=0.7, catch_up=2)  # its own table
+    own = StepAdjustment(gain=0.7, catch_up=2)  # its own table
+    assert WalkingCompensator(robot, trajectory).stepping == own
     source = jc.models.description._data_dir() / "biped17.toml"
     text = source.read_text().replace('urdf = "biped17.urdf"', f'urdf = "{source.parent / "biped17.urdf"}"')
     text = text.replace("stepping = {gain = 0.7, catch_up = 2}\n", "")
