@@ -22,6 +22,7 @@ def table(summary: dict) -> str:
     campaign = summary["campaign"]
     name = campaign.get("name", "") if isinstance(campaign, dict) else str(campaign)
     reference = campaign.get("reference", "open-loop") if isinstance(campaign, dict) else "open-loop"
+    reference = reference or "open-loop"  # a campaign without open loop: its columns read "—"
     rows = [
         f"**{name}**",
         "",
@@ -32,14 +33,23 @@ def table(summary: dict) -> str:
     levels = summary["levels"]
     items = levels.items() if isinstance(levels, dict) else levels
     for level, arms in items:
-        open_loop = arms[reference]
+        open_loop = arms.get(reference)
         for arm, compensated in arms.items():
             if arm != reference:
                 rows.append(_row(level, arm, open_loop, compensated))
     return "\n".join(rows)
 
 
-def _row(level: str, arm: str, open_loop: dict, compensated: dict) -> str:
+def _row(level: str, arm: str, open_loop: dict | None, compensated: dict) -> str:
+    def mm(value: float | None) -> str:
+        return "—" if value is None else f"{1e3 * value:.0f} mm"
+
+    if open_loop is None:
+        return (
+            f"| {level} | {arm} | — | {compensated['falls']}/{compensated['trials']} | — "
+            f"| — (no open loop) | {mm(compensated['com_error_median'])} "
+            f"| {mm(compensated['zmp_margin_median'])} |"
+        )
     rate = open_loop["fall_rate"]
     if compensated["worse"]:
         verdict = "**worse (missed)**"
@@ -48,10 +58,6 @@ def _row(level: str, arm: str, open_loop: dict, compensated: dict) -> str:
         verdict = "met (a tenth)" if met else "**missed: not a tenth**"
     else:
         verdict = "met (not worse)"
-
-    def mm(value: float | None) -> str:
-        return "—" if value is None else f"{1e3 * value:.0f} mm"
-
     return (
         f"| {level} | {arm} | {open_loop['falls']}/{open_loop['trials']} | "
         f"{compensated['falls']}/{compensated['trials']} | {compensated['mcnemar_p']:.3g} | {verdict} | "

@@ -455,9 +455,8 @@ def test_a_pushed_talos_steps_out_where_open_loop_falls(tmp_path):
     assert np.abs(before[:, 1]).max() < 0.02  # the unpushed steps stay within 2 cm of the plan sideways
     assert after[:, 1].min() < -0.04  # pushed to the right, the swing foot lands 4 cm or more further right
     # the soles on the ground: flat within 4° from 40 ms after each planned touchdown (the first
-    # landing after the push measured 3.0°, the others at most 1.7°), and no sliding (< 12 mm: 11 mm
-    # in the landing after the push, 5 mm at most in the others) but in the stance that takes the
-    # push itself (18 mm, and a roll of 6° onto its edge)
+    # landing after the push measured 3.4°, the others at most 1.5°), and no sliding (< 1 cm;
+    # 9 mm at most) but in the stance that takes the push itself (29 mm, and a roll of 6° onto its edge)
     robot, log = jc.load_robot("talos"), result.compensated.log
     plan = WalkPlan.of(result.trajectory)
     # the plan's contacts at the sample each command followed: its feet land early and it catches up
@@ -470,7 +469,7 @@ def test_a_pushed_talos_steps_out_where_open_loop_falls(tmp_path):
             assert tilt < 4.0, (side, start * plan.T, tilt)
             if not start * plan.T <= push.time < end * plan.T:
                 xy = np.array([p.translation[:2] for p in placements[landed:end]])
-                assert np.linalg.norm(xy - xy[0], axis=1).max() < 0.012, (side, start * plan.T)
+                assert np.linalg.norm(xy - xy[0], axis=1).max() < 0.01, (side, start * plan.T)
     names = {p.name for p in result.files}
     assert {"push-open-loop.csv", "push-compensated.csv", "push.json", "push.png"} <= names
     gifs = names - {"push-open-loop.csv", "push-compensated.csv", "push.json", "push.png"}
@@ -547,20 +546,20 @@ def test_no_step_adjustment_without_a_disturbance(walks):
 
 
 @pytest.mark.slow
-def test_talos_keeps_its_nominal_steps(walks):
-    """Talos's servos yield under a single support's load the same way at every step, and the DCM
-    at the end of each swing lags its command by 2-4 cm: at the full capture-point shift the steps
-    shorten by up to 17 mm on a nominal walk; at its description's half shift they stay within
+def test_half_the_shift_keeps_talos_nominal_steps(walks):
+    """Talos's servos yield under a single support's load the same way at every step, and its DCM
+    at the end of each swing lags its command by 2-3 cm: at its default, the full capture-point
+    shift, its steps shorten by up to 17 mm on a nominal walk; at half the shift they stay within
     a few mm of the plan."""
     robot, trajectory = walks("talos")
     offsets = {}
-    for stepping in (None, StepAdjustment(catch_up=2)):
-        walker = WalkingCompensator(robot, trajectory, stepping=stepping)
+    for gain in (1.0, 0.5):
+        walker = WalkingCompensator(robot, trajectory, stepping=StepAdjustment(gain=gain, catch_up=2))
         result = play(robot, trajectory, JointPD(robot), walker=walker)
         assert not result.fell
-        offsets[stepping is None] = np.abs(result.log.walk.swing_offset[:, 0]).max()
-    assert offsets[True] < 0.008  # m: the default, gain 0.5
-    assert offsets[False] > 0.012  # m: the full shift
+        offsets[gain] = np.abs(result.log.walk.swing_offset[:, 0]).max()
+    assert offsets[0.5] < 0.008  # m
+    assert offsets[1.0] > 0.012  # m
 
 
 @pytest.mark.slow
