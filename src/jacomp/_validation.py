@@ -49,6 +49,8 @@ def _reject_type(value: object, name: str, what: str) -> None:
 
 def real(value: object, name: str) -> float:
     """A real scalar as a float: strings, booleans and complex numbers are refused."""
+    if isinstance(value, float):  # the common case (NumPy's float64 too), checked first
+        return float(value)
     _reject_type(value, name, "a real number")
     if not isinstance(value, (numbers.Real, np.integer, np.floating)) and not (
         isinstance(value, np.ndarray) and value.ndim == 0

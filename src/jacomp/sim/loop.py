@@ -188,7 +188,7 @@ def _reference(value: ArrayLike, n_samples: int, n: int, name: str) -> NDArray[n
             f"{name}: expected ({n},) for a constant reference or ({n_samples}, {n}) samples, "
             f"got {array.shape}"
         )
-    return array
+    return np.ascontiguousarray(array)  # each sample's row in contiguous memory: no copy per step
 
 
 def simulate(

@@ -205,8 +205,10 @@ class WalkingCompensator:
         self._reset_stepping()
         self._carry_decay = math.exp(-self.T / CARRY_TIME)
         self._sole_width = robot.sole_size[1] if robot.sole_size is not None else 0.0
-        ordered = trajectory.for_robot(robot)  # q_t, q̇_t of the plan's sample once it runs ahead
-        self._q_plan, self._v_plan = ordered.q, ordered.velocities()
+        # q_t, q̇_t of the plan's sample once it runs ahead, rows contiguous: the core reads them as given
+        ordered = trajectory.for_robot(robot)
+        self._q_plan = np.ascontiguousarray(ordered.q)
+        self._v_plan = np.ascontiguousarray(ordered.velocities())
 
     @property
     def labels(self) -> tuple[str, ...]:

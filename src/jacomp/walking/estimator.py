@@ -18,6 +18,7 @@ plan's stance sole, within 3 cm with the loaded sole's; docs/walking.md).
 
 from __future__ import annotations
 
+import math
 from typing import Literal, NamedTuple, get_args
 
 import numpy as np
@@ -117,7 +118,8 @@ class StateEstimator:
         q, v = self._q, self._v
         q[robot.idx_q] = m.q_joints
         q[:3] = 0.0
-        q[3:FLOATING_BASE_NQ] = m.imu_orientation / np.linalg.norm(m.imu_orientation)
+        orientation = m.imu_orientation
+        q[3:FLOATING_BASE_NQ] = orientation / math.sqrt(orientation.dot(orientation))
         sole = self._sole_ids[stance]
         # one kinematics pass with the base at the origin: the base's position shifts positions only
         pin.jacobianCenterOfMass(model, data, q, False)  # also the joint Jacobians

@@ -283,7 +283,7 @@ class FeedbackLaw:
     def offset(self) -> NDArray[np.float64]:
         """The learnt offset o = -d of the CoM reference (2,), m."""
         limit = self.gains.offset_limit
-        return np.clip(-self._disturbance, -limit, limit)
+        return np.minimum(np.maximum(-self._disturbance, -limit), limit)
 
     def reference(
         self,

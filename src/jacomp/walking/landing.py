@@ -82,12 +82,12 @@ class LandingAttitude:
             return np.zeros(2)
         if self._floor is None:  # a walk starts standing on both soles
             self._floor = np.array([tilt(sole.rotation) for sole in soles])
-        for i in np.flatnonzero(loaded):
-            if i != swing:
+        for i in (0, 1):
+            if loaded[i] and i != swing:
                 self._floor[i] += self._blend * (tilt(soles[i].rotation) - self._floor[i])
         if swing is None:
             return np.zeros(2)
         error = tilt(soles[swing].rotation) - self._floor[swing]
         previous = self.value.copy()
-        self.value = np.clip(self.value - self.gain * self.T * error, -MAX_TILT, MAX_TILT)
+        self.value = np.minimum(np.maximum(self.value - self.gain * self.T * error, -MAX_TILT), MAX_TILT)
         return (self.value - previous) / self.T

@@ -138,13 +138,13 @@ class StepAdjustment:
     ) -> NDArray[np.float64]:
         """The shift (2,) within the bounds; ``planned_landing`` (2,) is the other sole's planned
         position relative to the stance sole (its y is negative for a left stance)."""
-        norm = float(np.linalg.norm(shift))
+        norm = math.sqrt(shift.dot(shift))
         if norm <= self.dead_band:
             return np.zeros(2)
         shift = shift * (1.0 - self.dead_band / norm)
         away = -1.0 if stance == 0 else 1.0  # the other foot's side in the stance sole frame
-        x = float(np.clip(shift[0], -self.forward, self.forward))
-        outward = float(np.clip(away * shift[1], -self.inward, self.outward))
+        x = min(max(float(shift[0]), -self.forward), self.forward)
+        outward = min(max(away * float(shift[1]), -self.inward), self.outward)
         closest = sole_width + self.gap  # the sides of the soles stay apart
         outward = max(outward, closest - abs(planned_landing[1]))
         return np.array([x, away * outward])
@@ -199,7 +199,8 @@ class SwingOffset:
             step = self._lift + blend * (self._target - self._lift) - self.value
             if speed is not None:  # in units of the forward speed: the ellipse is a circle there
                 forward, sideways = speed
-                norm = float(np.linalg.norm(step * np.array([1.0, forward / sideways])))
+                scaled = step * np.array([1.0, forward / sideways])
+                norm = math.sqrt(scaled.dot(scaled))
                 if norm > forward * T:
                     step *= forward * T / norm
             self.value = self.value + step
