@@ -133,7 +133,7 @@ class StateEstimator:
         # the base's block of J_lin is the rotation from the base to the sole frame: its inverse
         # is its transpose
         v[:3] = jacobian[:, :3].T @ (-jacobian[:, 3:] @ v[3:])
-        soles = tuple(pin.SE3(p.rotation.copy(), p.translation + shift) for p in placements)
+        soles = tuple(_shifted(p, shift) for p in placements)
         com = data.com[0] + shift
         zmp = self._zmp(m.wrenches, normal, soles)
         return RobotState(q.copy(), v.copy(), com, data.Jcom @ v, soles, zmp, normal)
@@ -158,14 +158,26 @@ class StateEstimator:
     ) -> NDArray[np.float64]:
         """Centre of pressure of the sole wrenches (2, 6) in their sole frames, with their normal
         forces (2,), world (2,)."""
-        moment, total = np.zeros(2), 0.0
-        for wrench, placement, force in zip(wrenches, soles, normal):
-            if force < CONTACT_FORCE_RATIO * self._weight:
+        # in plain Python on the two soles (the operations of placement.act, in its order)
+        moment_x = moment_y = total = 0.0
+        threshold = CONTACT_FORCE_RATIO * self._weight
+        for wrench, placement, force in zip(wrenches.tolist(), soles, normal.tolist()):
+            if force < threshold:
                 continue
-            local = np.array([-wrench[4] / force, wrench[3] / force, 0.0])  # CoP in the sole frame
-            moment += force * placement.act(local)[:2]
+            x, y = -wrench[4] / force, wrench[3] / force  # CoP in the sole frame
+            (r00, r01, r02), (r10, r11, r12) = placement.rotation[:2].tolist()
+            t_x, t_y = placement.translation[:2].tolist()
+            moment_x += force * (r00 * x + r01 * y + r02 * 0.0 + t_x)
+            moment_y += force * (r10 * x + r11 * y + r12 * 0.0 + t_y)
             total += force
-        return moment / total if total > 0 else np.full(2, np.nan)
+        return np.array([moment_x / total, moment_y / total]) if total > 0 else np.full(2, np.nan)
+
+
+def _shifted(placement: pin.SE3, shift: NDArray[np.float64]) -> pin.SE3:
+    """A copy of ``placement`` translated by ``shift`` (3,), m."""
+    shifted = placement.copy()
+    shifted.translation += shift
+    return shifted
 
 
 class GroundTruth(StateEstimator):
