@@ -95,18 +95,21 @@ class FootDamping:
         """Integrate one sample from the soles' F/T wrenches (2, 6), in their sole frames, with
         their normal forces (2,), N, on the ``loaded`` soles; the rate Δθ̇ (2, 2), rad/s."""
         rate = -self.value / RETURN_TIME
-        for i in (0, 1):
+        (region_x, region_y), damping = self._region.tolist(), self.damping
+        for i in (0, 1):  # in plain floats on the two soles
             if not loaded[i]:
                 continue
             force = float(normal[i])
-            cop = np.array([-wrenches[i, 4], wrenches[i, 3]]) / force  # (x, y) in the sole frame
-            error = force * (cop - np.clip(cop, -self._region, self._region))
-            rate[i] += np.array([error[1], -error[0]]) / self.damping
+            x, y = -float(wrenches[i, 4]) / force, float(wrenches[i, 3]) / force  # CoP, sole frame
+            error_x = force * (x - min(max(x, -region_x), region_x))
+            error_y = force * (y - min(max(y, -region_y), region_y))
+            rate[i, 0] += error_y / damping
+            rate[i, 1] += -error_x / damping
         if not np.isfinite(rate).all():  # nothing changes: a NaN would reach the ankles' command
             bad = [SIDES[i] for i in (0, 1) if not np.isfinite(rate[i]).all()]
             raise NonFiniteValue(f"foot damping: the {' and '.join(bad)} sole's F/T wrench is not finite")
         before = self.value.copy()
-        self.value = np.clip(self.value + self.T * rate, -MAX_YIELD, MAX_YIELD)
+        self.value = np.minimum(np.maximum(self.value + self.T * rate, -MAX_YIELD), MAX_YIELD)
         return (self.value - before) / self.T
 
     def joint_offsets(
@@ -121,9 +124,15 @@ class FootDamping:
         if not self.value.any() and not rate.any():
             return offsets, rates
         pin.computeJointJacobians(model, data, q)
-        for i, (frame, columns) in enumerate(zip(self._sole_ids, self._columns)):
-            jacobian = pin.getFrameJacobian(model, data, frame, pin.LOCAL)[3:5, columns]  # (2, 2)
+        jacobians = np.array(  # A (2, 2) per sole
+            [
+                pin.getFrameJacobian(model, data, frame, pin.LOCAL)[3:5, columns]
+                for frame, columns in zip(self._sole_ids, self._columns)
+            ]
+        )
+        solved = np.linalg.solve(jacobians, self.value[..., None])[..., 0]  # Δq per sole
+        solved_rates = np.linalg.solve(jacobians, rate[..., None])[..., 0]
+        for i, columns in enumerate(self._columns):
             joints = columns - FLOATING_BASE_NV
-            offsets[joints] = np.linalg.solve(jacobian, self.value[i])
-            rates[joints] = np.linalg.solve(jacobian, rate[i])
+            offsets[joints], rates[joints] = solved[i], solved_rates[i]
         return offsets, rates
