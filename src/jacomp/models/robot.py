@@ -38,8 +38,7 @@ FLOATING_BASE_NQ, FLOATING_BASE_NV = 7, 6
 def rotation_xyzw(quaternion: ArrayLike) -> NDArray[np.float64]:
     """The rotation (3, 3) of a quaternion in Pinocchio's order (x, y, z, w), normalised: a
     floating base's is ``q[3:7]``."""
-    x, y, z, w = np.asarray(quaternion, dtype=float)
-    return pin.Quaternion(w, x, y, z).normalized().matrix()
+    return pin.Quaternion(np.asarray(quaternion, dtype=float)).normalized().matrix()  # from (x, y, z, w)
 
 
 class ControlDefaults(NamedTuple):
