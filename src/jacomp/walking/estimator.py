@@ -158,17 +158,16 @@ class StateEstimator:
     ) -> NDArray[np.float64]:
         """Centre of pressure of the sole wrenches (2, 6) in their sole frames, with their normal
         forces (2,), world (2,)."""
-        # in plain Python on the two soles (the operations of placement.act, in its order)
-        moment_x = moment_y = total = 0.0
+        moment_x = moment_y = total = 0.0  # in plain floats on the two soles
         threshold = CONTACT_FORCE_RATIO * self._weight
         for wrench, placement, force in zip(wrenches.tolist(), soles, normal.tolist()):
             if force < threshold:
                 continue
-            x, y = -wrench[4] / force, wrench[3] / force  # CoP in the sole frame
-            (r00, r01, r02), (r10, r11, r12) = placement.rotation[:2].tolist()
+            x, y = -wrench[4] / force, wrench[3] / force  # CoP in the sole frame (z = 0)
+            (r00, r01), (r10, r11) = placement.rotation[:2, :2].tolist()
             t_x, t_y = placement.translation[:2].tolist()
-            moment_x += force * (r00 * x + r01 * y + r02 * 0.0 + t_x)
-            moment_y += force * (r10 * x + r11 * y + r12 * 0.0 + t_y)
+            moment_x += force * (r00 * x + r01 * y + t_x)
+            moment_y += force * (r10 * x + r11 * y + t_y)
             total += force
         return np.array([moment_x / total, moment_y / total]) if total > 0 else np.full(2, np.nan)
 
