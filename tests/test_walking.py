@@ -514,6 +514,25 @@ def test_step_adjustment_bounds():
         StepAdjustment(lateral_speed=0.0)
 
 
+def test_the_backward_and_final_gains_scale_the_shift_forward_and_backward():
+    """``backward_gain`` where the DCM is behind its plan (x < 0), ``gain`` ahead of it,
+    ``final_gain`` both ways on the plan's last step, ``lateral_gain`` sideways always; with the
+    current capture point (horizon 0) the shift is the gain times Δξ."""
+    asymmetric = StepAdjustment(gain=0.5, backward_gain=1.0, final_gain=0.8, lateral_gain=0.4)
+    at = dict(omega=3.3, remaining=0.3)
+    ahead, behind = np.array([0.04, 0.02]), np.array([-0.04, -0.02])
+    np.testing.assert_allclose(asymmetric.shift(ahead, **at), [0.02, 0.008])
+    np.testing.assert_allclose(asymmetric.shift(behind, **at), [-0.04, -0.008])
+    np.testing.assert_allclose(asymmetric.shift(ahead, **at, final=True), [0.032, 0.008])
+    np.testing.assert_allclose(asymmetric.shift(behind, **at, final=True), [-0.032, -0.008])
+    plain = StepAdjustment(gain=0.5)
+    for final in (False, True):
+        np.testing.assert_allclose(plain.shift(behind, **at, final=final), [-0.02, -0.01])
+    for name in ("backward_gain", "final_gain"):
+        with pytest.raises(jc.InvalidParameter, match=name):
+            StepAdjustment(**{name: -0.5})
+
+
 def test_the_swing_offset_moves_no_faster_than_its_speed_on_each_axis():
     T, speed = 0.004, (1.0, 0.25)
     for target, rate in (([1.0, 0.0], [1.0, 0.0]), ([0.0, 1.0], [0.0, 0.25])):
@@ -543,6 +562,33 @@ def test_no_step_adjustment_without_a_disturbance(walks):
     assert not result.fell
     offset = np.linalg.norm(result.log.walk.swing_offset, axis=1)
     assert offset.max() < 2e-3  # m: the dead band holds it at (nearly) zero on a nominal walk
+
+
+@pytest.mark.slow
+def test_the_final_gain_is_the_plans_last_step_only(walks):
+    """The walker asks for the shift of the plan's last single support with ``final``, and for
+    no other step's (a nominal biped17 walk, without catch-up: the plan's sample is the loop's)."""
+    robot, trajectory = walks("biped17")
+    sample, flags = [0], {}
+
+    class Recording(StepAdjustment):
+        def shift(self, dcm_error, *, omega, remaining, final=False):
+            flags[sample[0]] = final
+            return super().shift(dcm_error, omega=omega, remaining=remaining, final=final)
+
+    walker = WalkingCompensator(robot, trajectory, stepping=Recording(final_gain=1.0))
+    step = walker.step
+
+    def recorded(k, **inputs):
+        sample[0] = k
+        return step(k, **inputs)
+
+    walker.step = recorded
+    assert not play(robot, trajectory, JointPD(robot), walker=walker).fell
+    single = np.flatnonzero(~walker.plan.contact.all(axis=0))
+    last = single[np.flatnonzero(np.diff(single) > 1)[-1] + 1]  # the last single support's first sample
+    finals = sorted(k for k, final in flags.items() if final)
+    assert finals and finals[0] == last and all(not final for k, final in flags.items() if k < last)
 
 
 @pytest.mark.slow

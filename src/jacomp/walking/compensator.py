@@ -195,6 +195,7 @@ class WalkingCompensator:
         self._swing_progress, self._swing_remaining, self._planned_landing, self._touchdown = (
             _single_supports(self.plan)
         )
+        self._last_touchdown = int(self._touchdown.max())  # of the plan's last step
         self._swing = SwingOffset()
         self._landing = LandingAttitude(gain=self.gains.landing_gain, T=self.T)
         damping = self.gains.foot_damping
@@ -369,7 +370,10 @@ class WalkingCompensator:
         target = np.array([0.0, away * self.swing_outward])
         if single and self.stepping is not None and progress < 1.0 - self.stepping.freeze:
             local = _turn(dcm_error, -_heading(stance_sole))  # into the stance sole's frame
-            shift = self.stepping.shift(local, omega=self.plan.omega, remaining=self._swing_remaining[k])
+            final = bool(self._touchdown[k] == self._last_touchdown)
+            shift = self.stepping.shift(
+                local, omega=self.plan.omega, remaining=self._swing_remaining[k], final=final
+            )
             landing = self._planned_landing[k]
             target = target + self.stepping.bound(
                 shift, stance=stance, planned_landing=landing + target, sole_width=self._sole_width

@@ -55,7 +55,16 @@ class StepAdjustment:
     """Bounds of the step adjustment, m (relative to the planned landing, stance sole frame)."""
 
     gain: float = 1.0
-    """Fraction of the predicted landing shift that is applied forward and backward."""
+    """Fraction of the predicted landing shift that is applied forward (and backward, unless
+    ``backward_gain``)."""
+    backward_gain: float | None = None
+    """The fraction applied backward, where the DCM is behind its plan and the landing moves back
+    (None: ``gain``). A push forward is partly taken up by the stance sole's CoP before the swing
+    foot lands, so less than the whole shift keeps the pushed step from overshooting; a DCM that
+    falls behind (the robot leaning back) may need all of it."""
+    final_gain: float | None = None
+    """The fraction applied forward and backward on the plan's last step, after which no step
+    finishes a correction (None: ``gain`` and ``backward_gain``)."""
     lateral_gain: float = 0.5
     """The same sideways, where the stance foot's rolling absorbs part of a push before the
     swing foot lands."""
@@ -98,6 +107,9 @@ class StepAdjustment:
         positive(self.speed, "step adjustment speed (m/s)")
         positive(self.lateral_speed, "step adjustment lateral_speed (m/s)")
         non_negative(self.gain, "step adjustment gain")
+        for name in ("backward_gain", "final_gain"):
+            if getattr(self, name) is not None:
+                non_negative(getattr(self, name), f"step adjustment {name}")
         non_negative(self.lateral_gain, "step adjustment lateral_gain")
         for name in ("horizon", "lateral_horizon"):
             if not 0.0 <= getattr(self, name) <= 1.0:
@@ -116,13 +128,22 @@ class StepAdjustment:
         """(`speed`, `lateral_speed`), m/s: the swing offset's limit forward and sideways."""
         return (self.speed, self.lateral_speed)
 
-    def shift(self, dcm_error: NDArray[np.float64], *, omega: float, remaining: float) -> NDArray[np.float64]:
+    def shift(
+        self, dcm_error: NDArray[np.float64], *, omega: float, remaining: float, final: bool = False
+    ) -> NDArray[np.float64]:
         """The landing shift before its bounds (2,), m: `capture_adjustment` of the DCM error (2,),
         in the stance sole's frame, over ``horizon`` (forward) and ``lateral_horizon`` (sideways) of the
-        ``remaining`` time to touchdown (s), times ``gain`` and ``lateral_gain``."""
+        ``remaining`` time to touchdown (s), times ``gain`` (``backward_gain`` behind the plan,
+        ``final_gain`` on the plan's ``final`` step) and ``lateral_gain``."""
+        if final and self.final_gain is not None:
+            gain = self.final_gain
+        elif dcm_error[0] < 0.0 and self.backward_gain is not None:
+            gain = self.backward_gain
+        else:
+            gain = self.gain
         return np.array(
             [
-                self.gain * capture_adjustment(dcm_error[0], omega=omega, remaining=remaining * self.horizon),
+                gain * capture_adjustment(dcm_error[0], omega=omega, remaining=remaining * self.horizon),
                 self.lateral_gain
                 * capture_adjustment(dcm_error[1], omega=omega, remaining=remaining * self.lateral_horizon),
             ]
