@@ -65,7 +65,7 @@ def test_robots_lists_the_builtins(capsys):
     assert walking == {
         "biped17": "com law, step adjustment (gain = 0.7, catch_up = 2)",
         "talos": "zmp law, body attitude K_A 1 1/s, landing attitude K_L 5 1/s, "
-        "step adjustment (catch_up = 2)",
+        "step adjustment (gain = 0.5, backward_gain = 1, final_gain = 1, catch_up = 2)",
         "g1": "com law, body attitude K_A 1 1/s, landing attitude K_L 5 1/s, foot damping D 300 N m s/rad, "
         "step adjustment (gain = 0.5)",
     }

@@ -594,9 +594,9 @@ def test_the_final_gain_is_the_plans_last_step_only(walks):
 @pytest.mark.slow
 def test_half_the_shift_keeps_talos_nominal_steps(walks):
     """Talos's servos yield under a single support's load the same way at every step, and its DCM
-    at the end of each swing lags its command by 2-3 cm: at its default, the full capture-point
-    shift, its steps shorten by up to 17 mm on a nominal walk; at half the shift they stay within
-    a few mm of the plan."""
+    at the end of each swing lags its command by 2-3 cm: at the full capture-point shift its steps
+    shorten by up to 17 mm on a nominal walk; at half the shift they stay within a few mm of the
+    plan (Talos's default takes the whole shift backward, and its steps shorten as much)."""
     robot, trajectory = walks("talos")
     offsets = {}
     for gain in (1.0, 0.5):
