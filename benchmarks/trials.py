@@ -9,7 +9,8 @@ description's law, gains and step adjustment), run one after the other in this p
 the campaign's own trial runner (plant build, draw, playback), so one core; then the cost of one
 control sample, the compensated loop (sensors, estimator, compensator, servos, physics) against
 the open-loop replay (servos and physics) on the nominal plant, best of three runs, in this
-thread's CPU time (the machine may be shared).
+thread's CPU time (the machine may be shared), and within the compensated sample the walking
+compensator's step (estimator, feedback law, targets, the compensator).
 """
 
 from __future__ import annotations
@@ -50,17 +51,35 @@ mass_scale = {{uniform = [0.9, 1.1]}}
 """
 
 
-def per_sample(robot, trajectory, *, compensated: bool) -> float:
-    """Best CPU time of this thread per control sample over three playbacks, s."""
-    best = float("inf")
+def _time_steps(walker: WalkingCompensator, spent: list[float]) -> None:
+    """Add the CPU time of this thread in each of ``walker``'s steps to ``spent[0]``, s."""
+    step = walker.step
+
+    def timed(k, **inputs):
+        start = time.thread_time()
+        correction = step(k, **inputs)
+        spent[0] += time.thread_time() - start
+        return correction
+
+    walker.step = timed
+
+
+def per_sample(robot, trajectory, *, compensated: bool) -> tuple[float, float]:
+    """Best CPU time of this thread per control sample over three playbacks, and of the walking
+    compensator's step within it (0 open loop), s."""
+    best, best_walker = float("inf"), float("inf")
     for _ in range(3):
         plant = MujocoPlant(robot)
         walker = WalkingCompensator(robot, trajectory) if compensated else None
         sensors = Sensors(plant, T=trajectory.T) if compensated else None
+        spent = [0.0]
+        if walker is not None:
+            _time_steps(walker, spent)
         start = time.thread_time()
         result = play(robot, trajectory, JointPD(robot), plant=plant, walker=walker, sensors=sensors)
         best = min(best, (time.thread_time() - start) / len(result.log))
-    return best
+        best_walker = min(best_walker, spent[0] / len(result.log))
+    return best, best_walker
 
 
 def main() -> None:
@@ -69,7 +88,7 @@ def main() -> None:
     args = parser.parse_args()
     print(
         f"{'robot':<8} {'trials':>6} {'trials/core-min':>15} {'open-loop trial':>15} {'compensated':>11} "
-        f"{'open sample':>11} {'closed sample':>13} {'closed/open':>11}"
+        f"{'open sample':>11} {'closed sample':>13} {'walker step':>11} {'closed/open':>11}"
     )
     for name, walk in WALKS.items():
         text = CAMPAIGN.format(robot=name, trials=args.trials, walk=walk)
@@ -86,19 +105,21 @@ def main() -> None:
         total = sum(map(sum, walls.values()))
         rate = 60.0 * sum(map(len, walls.values())) / total
         mean = {k: sum(v) / len(v) for k, v in walls.items()}
-        open_sample = per_sample(setup.robot, setup.trajectory, compensated=False)
-        closed_sample = per_sample(setup.robot, setup.trajectory, compensated=True)
+        open_sample, _ = per_sample(setup.robot, setup.trajectory, compensated=False)
+        closed_sample, walker_step = per_sample(setup.robot, setup.trajectory, compensated=True)
         opened, closed = mean["open-loop"], mean["compensated"]
         print(
             f"{name:<8} {2 * args.trials:>6} {rate:>15.1f} {opened:>14.2f}s {closed:>10.2f}s "
-            f"{open_sample * 1e6:>9.0f}µs {closed_sample * 1e6:>11.0f}µs {closed_sample / open_sample:>11.2f}"
+            f"{open_sample * 1e6:>9.0f}µs {closed_sample * 1e6:>11.0f}µs {walker_step * 1e6:>9.0f}µs "
+            f"{closed_sample / open_sample:>11.2f}"
             f"  falls: open loop {falls['open-loop']}/{args.trials}, "
             f"compensated {falls['compensated']}/{args.trials}"
         )
     print(
         "trials/core-min: paired trials (half open loop, half compensated) per CPU minute of one core; a "
-        "sample: one\ncontrol period of the walk (the physics at 1 kHz inside it); closed/open: the issue "
-        "aims for at most 1.5.\nA trial that falls stops early, so falls make trials cheaper."
+        "sample: one\ncontrol period of the walk (the physics at 1 kHz inside it); walker step: the walking "
+        "compensator's share\nof the compensated sample; closed/open: the issue aims for at most 1.5.\n"
+        "A trial that falls stops early, so falls make trials cheaper."
     )
 
 

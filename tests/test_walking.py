@@ -708,7 +708,11 @@ def test_stepping_from_the_description_and_its_overrides(walks, tmp_path):
     assert tuned == StepAdjustment(forward=0.12, horizon=0.5)
     assert WalkingCompensator(jc.load_robot(path), trajectory, stepping=True).stepping == tuned
     for table, message in (
-        ("{forwards = 0.1}", r"unknown \[walking.stepping\] field forwards; valid: gain, backward_gain, final_gain, lateral_gain"),
+        (
+            "{forwards = 0.1}",
+            r"unknown \[walking.stepping\] field forwards; valid: gain, backward_gain, final_gain, "
+            "lateral_gain",
+        ),
         ("{horizon = 2.0}", r"\[walking.stepping\]: step adjustment horizon must be in \[0, 1\]"),
         (
             "{catch_up = 1.5}",
